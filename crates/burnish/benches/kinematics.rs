@@ -1,0 +1,123 @@
+//! Kinematics kernels against rs-opw-kinematics 3 on the same 1000 random in-range configurations.
+//!
+//! `cargo bench -p burnish --bench kinematics`. Each benchmark iteration processes all 1000 poses;
+//! criterion reports the time per iteration, so divide by 1000 for the per-pose figure (the
+//! `bench/report.py` script does this and writes the table in bench/RESULTS.md).
+
+use std::hint::black_box;
+
+use burnish::{Joints, Pose, Robot};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use rs_opw_kinematics::glam::{DQuat, DVec3};
+use rs_opw_kinematics::kinematic_traits::{Kinematics, Pose as OpwPose};
+use rs_opw_kinematics::kinematics_impl::OPWKinematics;
+use rs_opw_kinematics::parameters::opw_kinematics::Parameters;
+
+const N: usize = 1000;
+
+/// Deterministic in-range configurations (xorshift; no rand dependency needed).
+fn configurations(robot: &Robot) -> Vec<Joints> {
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut uniform = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..N)
+        .map(|_| {
+            let mut q = Joints::zeros();
+            for (i, l) in robot.limits().iter().enumerate() {
+                q[i] = l.min + (l.max - l.min) * uniform();
+            }
+            q
+        })
+        .collect()
+}
+
+fn to_opw(p: &Pose) -> OpwPose {
+    let t = p.translation.vector;
+    let r = p.rotation.quaternion();
+    OpwPose::from_parts(
+        DVec3::new(t.x, t.y, t.z),
+        DQuat::from_xyzw(r.i, r.j, r.k, r.w),
+    )
+}
+
+fn bench(c: &mut Criterion) {
+    let robot = Robot::irb120();
+    let opw = OPWKinematics::new(Parameters::irb120_3_58());
+    let qs = configurations(&robot);
+    let qa: Vec<[f64; 6]> = qs.iter().map(|q| (*q).into()).collect();
+    let poses: Vec<Pose> = qs.iter().map(|q| robot.forward(q)).collect();
+    let opw_poses: Vec<OpwPose> = poses.iter().map(to_opw).collect();
+
+    // The two models must agree before their speeds mean anything.
+    for (q, p) in qa.iter().zip(&poses) {
+        let o = opw.forward(q);
+        let d = (o.translation - DVec3::new(p.translation.x, p.translation.y, p.translation.z))
+            .length();
+        assert!(
+            d < 1e-9,
+            "rs-opw-kinematics and burnish disagree on FK by {d} m"
+        );
+    }
+
+    let mut g = c.benchmark_group("fk");
+    g.throughput(Throughput::Elements(N as u64));
+    g.bench_function("burnish", |b| {
+        b.iter(|| {
+            for q in &qs {
+                black_box(robot.forward(black_box(q)));
+            }
+        })
+    });
+    g.bench_function("rs-opw-kinematics", |b| {
+        b.iter(|| {
+            for q in &qa {
+                black_box(opw.forward(black_box(q)));
+            }
+        })
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("ik");
+    g.throughput(Throughput::Elements(N as u64));
+    g.bench_function("burnish", |b| {
+        b.iter(|| {
+            for p in &poses {
+                black_box(robot.inverse(black_box(p)));
+            }
+        })
+    });
+    g.bench_function("rs-opw-kinematics", |b| {
+        b.iter(|| {
+            for p in &opw_poses {
+                black_box(opw.inverse(black_box(p)));
+            }
+        })
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("jacobian");
+    g.throughput(Throughput::Elements(N as u64));
+    g.bench_function("burnish", |b| {
+        b.iter(|| {
+            for q in &qs {
+                black_box(robot.jacobian(black_box(q)));
+            }
+        })
+    });
+    g.bench_function("burnish-with-bias", |b| {
+        let qd = Joints::from([0.3, -0.2, 0.5, 1.0, -0.7, 0.9]);
+        b.iter(|| {
+            for q in &qs {
+                black_box(robot.jacobian_and_bias(black_box(q), black_box(&qd)));
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,110 @@
+//! The spatial helix of the paper's Eq. 10, in a workpiece frame.
+
+use std::f64::consts::TAU;
+
+use super::{Path, PathPoint, Placement, check_finite_value, check_positive};
+use crate::error::Result;
+use crate::math::{Real, Vec3, sin_cos};
+
+/// Which way a helix winds as it advances along +z.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Handedness {
+    /// Counter-clockwise about +z seen from +z (the paper's Eq. 10).
+    Right,
+    /// Clockwise about +z.
+    Left,
+}
+
+/// A helix about the workpiece z axis (Eq. 10): radius `r`, pitch `p` (advance per turn), `turns`
+/// turns from the start angle, advancing along +z:
+/// `x = r cos(phi0 + sigma theta)`, `y = r sin(phi0 + sigma theta)`, `z = p theta / 2 pi`,
+/// with `sigma = +1` for right-handed and the swept angle `theta = s / sqrt(r² + (p / 2 pi)²)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Helix {
+    radius: Real,
+    pitch: Real,
+    turns: Real,
+    start_angle: Real,
+    sigma: Real,
+    /// Arc length per radian of sweep [m/rad].
+    per_rad: Real,
+    placement: Placement,
+}
+
+impl Helix {
+    /// A helix of `radius` [m], `pitch` [m per turn], `turns` [-], starting at `start_angle` [rad]
+    /// about the workpiece z axis.
+    ///
+    /// # Errors
+    /// [`crate::Error::Config`] for a non-positive or non-finite radius, pitch or turn count.
+    pub fn new(
+        radius: Real,
+        pitch: Real,
+        turns: Real,
+        start_angle: Real,
+        handedness: Handedness,
+        placement: Placement,
+    ) -> Result<Helix> {
+        check_positive("path.radius_mm", radius)?;
+        check_positive("path.pitch_mm", pitch)?;
+        check_positive("path.turns", turns)?;
+        check_finite_value("path.start_angle_deg", start_angle)?;
+        let lead = pitch / TAU;
+        Ok(Helix {
+            radius,
+            pitch,
+            turns,
+            start_angle,
+            sigma: match handedness {
+                Handedness::Right => 1.0,
+                Handedness::Left => -1.0,
+            },
+            per_rad: (radius * radius + lead * lead).sqrt(),
+            placement,
+        })
+    }
+
+    /// The helix's inclination `atan(p / (2 pi r))` [rad] (the paper's phi0 = 0.0952 for r = 100 mm,
+    /// p = 60 mm).
+    pub fn inclination(&self) -> Real {
+        (self.pitch / (TAU * self.radius)).atan()
+    }
+
+    /// The swept angle [rad] at path parameter `s` [m].
+    pub fn angle_at(&self, s: Real) -> Real {
+        s / self.per_rad
+    }
+}
+
+impl Path for Helix {
+    fn length(&self) -> Real {
+        TAU * self.turns * self.per_rad
+    }
+
+    fn sample(&self, s: Real) -> PathPoint {
+        let s = s.clamp(0.0, self.length());
+        let theta = s / self.per_rad;
+        let (sn, cs) = sin_cos(self.start_angle + self.sigma * theta);
+        let (r, k) = (self.radius, 1.0 / self.per_rad);
+        let lead = self.pitch / TAU;
+        let p = Vec3::new(r * cs, r * sn, lead * theta);
+        let dp = Vec3::new(-r * sn * self.sigma * k, r * cs * self.sigma * k, lead * k);
+        let ddp = Vec3::new(-r * cs * k * k, -r * sn * k * k, 0.0);
+        self.placement.place(p, dp, ddp)
+    }
+
+    fn axial_rate(&self) -> Option<Real> {
+        Some(self.pitch / TAU / self.per_rad)
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "helix r = {:.3} mm, pitch = {:.3} mm, {} turn(s), start {:.2} deg, {}-handed",
+            self.radius * 1e3,
+            self.pitch * 1e3,
+            self.turns,
+            self.start_angle.to_degrees(),
+            if self.sigma > 0.0 { "right" } else { "left" }
+        )
+    }
+}

@@ -1,0 +1,324 @@
+//! Robot files: TOML with the units in the key names (millimetres and degrees at this edge only).
+
+use serde::{Deserialize, Serialize};
+
+use super::{Convention, JointLimit, Link, Robot};
+use crate::error::{Error, Result};
+use crate::math::{DOF, Pose, Real};
+
+/// The contents of a robot file, as written (mm, deg). [`RobotFile::build`] converts to SI and validates.
+///
+/// ```toml
+/// name = "ABB IRB120"
+/// convention = "mdh"          # "mdh" (Craig) or "dh"
+/// [[joint]]                   # six of these, base to flange
+/// alpha_deg = 0.0             # alpha_{i-1} for mdh, alpha_i for dh
+/// a_mm = 0.0                  # a_{i-1} for mdh, a_i for dh
+/// d_mm = 290.0
+/// theta_offset_deg = 0.0      # theta_i = q_i + theta_offset
+/// min_deg = -165.0
+/// max_deg = 165.0
+/// max_speed_deg_s = 250.0
+/// max_accel_deg_s2 = 1000.0   # optional
+/// max_jerk_deg_s3 = 10000.0   # optional
+/// [tool]                      # optional; TCP in the flange frame
+/// xyz_mm = [0.0, 0.0, 0.0]
+/// rpy_deg = [0.0, 0.0, 0.0]   # or quaternion_wxyz = [1, 0, 0, 0]
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotFile {
+    /// Display name.
+    pub name: String,
+    /// `"mdh"` or `"dh"`.
+    pub convention: String,
+    /// One entry per joint, base to flange.
+    pub joint: Vec<JointEntry>,
+    /// TCP on the flange; identity when absent.
+    #[serde(default, skip_serializing_if = "ToolEntry::is_identity")]
+    pub tool: ToolEntry,
+}
+
+/// One `[[joint]]` table of a robot file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointEntry {
+    /// Link twist [deg].
+    pub alpha_deg: Real,
+    /// Link length [mm].
+    pub a_mm: Real,
+    /// Link offset [mm].
+    pub d_mm: Real,
+    /// Joint-angle offset [deg].
+    #[serde(default)]
+    pub theta_offset_deg: Real,
+    /// Lower range limit [deg].
+    pub min_deg: Real,
+    /// Upper range limit [deg].
+    pub max_deg: Real,
+    /// Speed limit [deg/s].
+    pub max_speed_deg_s: Real,
+    /// Acceleration limit [deg/s²].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_accel_deg_s2: Option<Real>,
+    /// Jerk limit [deg/s³].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_jerk_deg_s3: Option<Real>,
+}
+
+/// The `[tool]` table: the TCP frame in the flange frame.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToolEntry {
+    /// TCP position in the flange frame [mm].
+    #[serde(default)]
+    pub xyz_mm: [Real; 3],
+    /// TCP orientation as roll, pitch, yaw about the flange's fixed X, Y, Z axes [deg].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rpy_deg: Option<[Real; 3]>,
+    /// TCP orientation as a unit quaternion, scalar first (as ABB's tooldata) [-].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quaternion_wxyz: Option<[Real; 4]>,
+}
+
+impl ToolEntry {
+    fn is_identity(&self) -> bool {
+        self.xyz_mm == [0.0; 3] && self.rpy_deg.is_none() && self.quaternion_wxyz.is_none()
+    }
+
+    /// The TCP pose in SI units.
+    ///
+    /// # Errors
+    /// [`Error::Config`] when both orientations are given, a value is not finite, or the quaternion is
+    /// not of unit length (within 1e-6).
+    pub fn to_pose(&self, key: &str) -> Result<Pose> {
+        crate::error::check_finite(&format!("{key}.xyz_mm"), &self.xyz_mm)
+            .map_err(|e| Error::config(format!("{key}.xyz_mm"), e.to_string()))?;
+        let rotation = orientation_from_keys(key, self.rpy_deg, self.quaternion_wxyz)?
+            .unwrap_or_else(nalgebra::UnitQuaternion::identity);
+        let t = self.xyz_mm.map(|x| x * 1e-3);
+        Ok(Pose::from_parts(
+            nalgebra::Translation3::new(t[0], t[1], t[2]),
+            rotation,
+        ))
+    }
+}
+
+/// Reads an orientation given either as `rpy_deg` or as `quaternion_wxyz` (not both) under `key`.
+///
+/// # Errors
+/// [`Error::Config`] when both are given, a value is not finite, or the quaternion's norm differs from 1
+/// by more than 1e-6.
+pub fn orientation_from_keys(
+    key: &str,
+    rpy_deg: Option<[Real; 3]>,
+    quaternion_wxyz: Option<[Real; 4]>,
+) -> Result<Option<nalgebra::UnitQuaternion<Real>>> {
+    match (rpy_deg, quaternion_wxyz) {
+        (Some(_), Some(_)) => Err(Error::config(
+            key,
+            "give either rpy_deg or quaternion_wxyz, not both",
+        )),
+        (Some(rpy), None) => {
+            if let Some(i) = rpy.iter().position(|x| !x.is_finite()) {
+                return Err(Error::config(
+                    format!("{key}.rpy_deg[{i}]"),
+                    format!("must be finite, got {}", rpy[i]),
+                ));
+            }
+            Ok(Some(crate::math::rotation_from_rpy(
+                rpy[0].to_radians(),
+                rpy[1].to_radians(),
+                rpy[2].to_radians(),
+            )))
+        }
+        (None, Some(q)) => {
+            if let Some(i) = q.iter().position(|x| !x.is_finite()) {
+                return Err(Error::config(
+                    format!("{key}.quaternion_wxyz[{i}]"),
+                    format!("must be finite, got {}", q[i]),
+                ));
+            }
+            let quat = nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]);
+            let n = quat.norm();
+            if (n - 1.0).abs() > 1e-6 {
+                return Err(Error::config(
+                    format!("{key}.quaternion_wxyz"),
+                    format!("must have unit norm, got norm {n:.9}"),
+                ));
+            }
+            Ok(Some(nalgebra::UnitQuaternion::from_quaternion(quat)))
+        }
+        (None, None) => Ok(None),
+    }
+}
+
+/// Turns a TOML error into a one-line [`Error::Config`] that names the line and the key.
+pub fn toml_error(source: &str, text: &str, e: &toml::de::Error) -> Error {
+    let location = match e.span() {
+        Some(span) => {
+            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            format!("{source}, line {line}")
+        }
+        None => source.to_string(),
+    };
+    Error::config(location, e.message().replace('\n', " ").trim().to_string())
+}
+
+impl RobotFile {
+    /// Parses the TOML text of a robot file without validating the values.
+    ///
+    /// # Errors
+    /// [`Error::Config`] with the line for malformed TOML, unknown keys or wrong types.
+    pub fn parse(text: &str) -> Result<RobotFile> {
+        toml::from_str(text).map_err(|e| toml_error("robot file", text, &e))
+    }
+
+    /// Converts to SI and validates (see [`Robot::new`]).
+    ///
+    /// # Errors
+    /// [`Error::Config`] naming the key for a wrong joint count, an unknown convention, non-finite
+    /// numbers or `min > max`; [`Error::Structure`] for an unsupported kinematic structure.
+    pub fn build(&self) -> Result<Robot> {
+        let convention = match self.convention.as_str() {
+            "mdh" => Convention::ModifiedDh,
+            "dh" => Convention::StandardDh,
+            other => {
+                return Err(Error::config(
+                    "convention",
+                    format!("must be \"mdh\" or \"dh\", got \"{other}\""),
+                ));
+            }
+        };
+        if self.joint.len() != DOF {
+            return Err(Error::config(
+                "joint",
+                format!("expected {DOF} [[joint]] tables, got {}", self.joint.len()),
+            ));
+        }
+        let mut links = [Link {
+            alpha: 0.0,
+            a: 0.0,
+            theta_offset: 0.0,
+            d: 0.0,
+        }; DOF];
+        let mut limits = [JointLimit {
+            min: 0.0,
+            max: 0.0,
+            max_speed: 1.0,
+            max_accel: None,
+            max_jerk: None,
+        }; DOF];
+        for (i, j) in self.joint.iter().enumerate() {
+            let n = i + 1;
+            let fields: [(&str, Real); 7] = [
+                ("alpha_deg", j.alpha_deg),
+                ("a_mm", j.a_mm),
+                ("d_mm", j.d_mm),
+                ("theta_offset_deg", j.theta_offset_deg),
+                ("min_deg", j.min_deg),
+                ("max_deg", j.max_deg),
+                ("max_speed_deg_s", j.max_speed_deg_s),
+            ];
+            for (k, v) in fields {
+                if !v.is_finite() {
+                    return Err(Error::config(
+                        format!("joint[{n}].{k}"),
+                        format!("must be finite, got {v}"),
+                    ));
+                }
+            }
+            if j.min_deg > j.max_deg {
+                return Err(Error::config(
+                    format!("joint[{n}].min_deg"),
+                    format!("{} is greater than max_deg {}", j.min_deg, j.max_deg),
+                ));
+            }
+            if j.max_speed_deg_s <= 0.0 {
+                return Err(Error::config(
+                    format!("joint[{n}].max_speed_deg_s"),
+                    format!("must be positive, got {}", j.max_speed_deg_s),
+                ));
+            }
+            for (k, v) in [
+                ("max_accel_deg_s2", j.max_accel_deg_s2),
+                ("max_jerk_deg_s3", j.max_jerk_deg_s3),
+            ] {
+                if let Some(v) = v
+                    && !(v.is_finite() && v > 0.0)
+                {
+                    return Err(Error::config(
+                        format!("joint[{n}].{k}"),
+                        format!("must be finite and positive, got {v}"),
+                    ));
+                }
+            }
+            links[i] = Link {
+                alpha: j.alpha_deg.to_radians(),
+                a: j.a_mm * 1e-3,
+                theta_offset: j.theta_offset_deg.to_radians(),
+                d: j.d_mm * 1e-3,
+            };
+            limits[i] = JointLimit {
+                min: j.min_deg.to_radians(),
+                max: j.max_deg.to_radians(),
+                max_speed: j.max_speed_deg_s.to_radians(),
+                max_accel: j.max_accel_deg_s2.map(Real::to_radians),
+                max_jerk: j.max_jerk_deg_s3.map(Real::to_radians),
+            };
+        }
+        let tool = self.tool.to_pose("tool")?;
+        Robot::new(self.name.clone(), convention, links, limits, tool)
+    }
+
+    /// The file that describes `robot` (values converted back to mm and deg).
+    pub fn from_robot(robot: &Robot) -> RobotFile {
+        let joint = robot
+            .links()
+            .iter()
+            .zip(robot.limits())
+            .map(|(l, lim)| JointEntry {
+                alpha_deg: tidy(l.alpha.to_degrees()),
+                a_mm: tidy(l.a * 1e3),
+                d_mm: tidy(l.d * 1e3),
+                theta_offset_deg: tidy(l.theta_offset.to_degrees()),
+                min_deg: tidy(lim.min.to_degrees()),
+                max_deg: tidy(lim.max.to_degrees()),
+                max_speed_deg_s: tidy(lim.max_speed.to_degrees()),
+                max_accel_deg_s2: lim.max_accel.map(|v| tidy(v.to_degrees())),
+                max_jerk_deg_s3: lim.max_jerk.map(|v| tidy(v.to_degrees())),
+            })
+            .collect();
+        let t = robot.flange_from_tool();
+        let q = t.rotation.quaternion();
+        let tool = ToolEntry {
+            xyz_mm: t.translation.vector.map(|x| tidy(x * 1e3)).into(),
+            rpy_deg: None,
+            quaternion_wxyz: if t.rotation.angle() == 0.0 {
+                None
+            } else {
+                Some([q.w, q.i, q.j, q.k])
+            },
+        };
+        RobotFile {
+            name: robot.name().to_string(),
+            convention: robot.convention().file_name().to_string(),
+            joint,
+            tool,
+        }
+    }
+
+    /// Serialises the file as TOML.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# cannot serialise robot: {e}\n"))
+    }
+}
+
+/// Rounds away the noise of a deg/rad or mm/m round trip (keeps 12 significant digits).
+fn tidy(x: Real) -> Real {
+    if x == 0.0 {
+        return 0.0;
+    }
+    let scale = 10f64.powi(11 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
+}

@@ -1,0 +1,282 @@
+//! The robot model: a 6-axis serial arm described by a modified-DH (Craig) or standard-DH table, joint
+//! limits, and a tool (TCP) transform on the flange.
+//!
+//! A [`Robot`] is immutable and validated once, at construction: the table is finite, the ranges are
+//! ordered, and the structure is one the analytic IK solver handles (parallel shoulder and elbow axes,
+//! spherical wrist). The geometry the solver needs is derived from the table here, so per-pose work
+//! never re-checks it.
+
+mod file;
+mod presets;
+
+use crate::error::{Error, Result};
+use crate::kinematics::forward::Twist;
+use crate::kinematics::ik_analytic::IkGeometry;
+use crate::math::{DOF, Joints, Mat3, Pose, Real, Vec3};
+
+pub use file::RobotFile;
+
+/// Joint ranges beyond this many radians (100 turns) are rejected as input errors [rad].
+pub const MAX_RANGE_RAD: Real = 200.0 * std::f64::consts::PI;
+
+/// How the link table is to be read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Convention {
+    /// Modified DH (Craig): `T_i = RotX(alpha_{i-1}) TransX(a_{i-1}) RotZ(theta_i) TransZ(d_i)`, the paper's
+    /// Eq. 1. Joint `i` turns about the z axis of frame `i`.
+    ModifiedDh,
+    /// Standard DH: `T_i = RotZ(theta_i) TransZ(d_i) TransX(a_i) RotX(alpha_i)`. Joint `i` turns about the
+    /// z axis of frame `i-1`.
+    StandardDh,
+}
+
+impl Convention {
+    /// The name used in robot files: `"mdh"` or `"dh"`.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            Convention::ModifiedDh => "mdh",
+            Convention::StandardDh => "dh",
+        }
+    }
+}
+
+/// One row of the link table (one per joint), in SI units.
+///
+/// For [`Convention::ModifiedDh`] `alpha` and `a` are the paper's `alpha_{i-1}` and `a_{i-1}`; for
+/// [`Convention::StandardDh`] they are `alpha_i` and `a_i`. The joint angle is `theta_i = q_i + theta_offset`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Link {
+    /// Link twist [rad].
+    pub alpha: Real,
+    /// Link length [m].
+    pub a: Real,
+    /// Offset added to the joint coordinate to give the table's theta [rad].
+    pub theta_offset: Real,
+    /// Link offset [m].
+    pub d: Real,
+}
+
+/// Range and rate limits of one joint, in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimit {
+    /// Lower end of the range [rad].
+    pub min: Real,
+    /// Upper end of the range [rad].
+    pub max: Real,
+    /// Maximum speed [rad/s].
+    pub max_speed: Real,
+    /// Maximum acceleration [rad/s²], if known.
+    pub max_accel: Option<Real>,
+    /// Maximum jerk [rad/s³], if known.
+    pub max_jerk: Option<Real>,
+}
+
+impl JointLimit {
+    /// True if `q` lies in the range (with [`crate::math::RANGE_SLACK`]).
+    #[inline]
+    pub fn contains(&self, q: Real) -> bool {
+        q >= self.min - crate::math::RANGE_SLACK && q <= self.max + crate::math::RANGE_SLACK
+    }
+
+    /// True if the range is at least one full turn wide, so a joint angle has several representatives.
+    pub fn is_multi_turn(&self) -> bool {
+        self.max - self.min >= std::f64::consts::TAU
+    }
+}
+
+/// A validated 6-axis serial robot.
+///
+/// # Example
+/// ```
+/// use burnish::{Robot, Joints};
+/// let robot = Robot::irb120();
+/// let flange = robot.forward(&Joints::zeros());
+/// // The IRB120's flange sits at (374, 0, 630) mm at the home pose.
+/// assert!((flange.translation.vector - nalgebra::Vector3::new(0.374, 0.0, 0.630)).norm() < 1e-12);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Robot {
+    name: String,
+    convention: Convention,
+    links: [Link; DOF],
+    limits: [JointLimit; DOF],
+    flange_from_tool: Pose,
+    // Derived at construction.
+    pub(crate) twists: [Twist; DOF],
+    /// The tool as rotation matrix and translation, `None` for the identity (TCP = flange).
+    pub(crate) tool_rt: Option<(Mat3, Vec3)>,
+    pub(crate) ik: IkGeometry,
+}
+
+impl Robot {
+    /// Builds and validates a robot.
+    ///
+    /// # Errors
+    /// [`Error::Config`] for non-finite table entries, `min > max`, a non-positive speed limit;
+    /// [`Error::Structure`] when the table is not of the structure the analytic IK handles.
+    pub fn new(
+        name: impl Into<String>,
+        convention: Convention,
+        links: [Link; DOF],
+        limits: [JointLimit; DOF],
+        flange_from_tool: Pose,
+    ) -> Result<Robot> {
+        for (i, l) in links.iter().enumerate() {
+            for (key, v) in [
+                ("alpha", l.alpha),
+                ("a", l.a),
+                ("theta_offset", l.theta_offset),
+                ("d", l.d),
+            ] {
+                if !v.is_finite() {
+                    return Err(Error::config(
+                        format!("joint[{}].{key}", i + 1),
+                        format!("must be finite, got {v}"),
+                    ));
+                }
+            }
+        }
+        for (i, l) in limits.iter().enumerate() {
+            let key = |k: &str| format!("joint[{}].{k}", i + 1);
+            if !l.min.is_finite() || !l.max.is_finite() {
+                return Err(Error::config(
+                    key("range"),
+                    format!("must be finite, got [{}, {}]", l.min, l.max),
+                ));
+            }
+            if l.min.abs() > MAX_RANGE_RAD || l.max.abs() > MAX_RANGE_RAD {
+                return Err(Error::config(
+                    key("range"),
+                    format!(
+                        "[{:.1}, {:.1}] deg exceeds +-{:.0} deg",
+                        l.min.to_degrees(),
+                        l.max.to_degrees(),
+                        MAX_RANGE_RAD.to_degrees()
+                    ),
+                ));
+            }
+            if l.min > l.max {
+                return Err(Error::config(
+                    key("min"),
+                    format!(
+                        "min {:.4} deg is greater than max {:.4} deg",
+                        l.min.to_degrees(),
+                        l.max.to_degrees()
+                    ),
+                ));
+            }
+            if !(l.max_speed.is_finite() && l.max_speed > 0.0) {
+                return Err(Error::config(
+                    key("max_speed"),
+                    format!("must be finite and positive, got {}", l.max_speed),
+                ));
+            }
+            for (k, v) in [("max_accel", l.max_accel), ("max_jerk", l.max_jerk)] {
+                if let Some(v) = v
+                    && !(v.is_finite() && v > 0.0)
+                {
+                    return Err(Error::config(
+                        key(k),
+                        format!("must be finite and positive, got {v}"),
+                    ));
+                }
+            }
+        }
+        let t = flange_from_tool.translation.vector;
+        let r = flange_from_tool.rotation.coords;
+        if !(t.iter().all(|x| x.is_finite()) && r.iter().all(|x| x.is_finite())) {
+            return Err(Error::config("tool", "transform must be finite"));
+        }
+        let mut robot = Robot {
+            name: name.into(),
+            convention,
+            links,
+            limits,
+            flange_from_tool,
+            twists: links.map(|l| Twist::of(l.alpha)),
+            tool_rt: if flange_from_tool == Pose::identity() {
+                None
+            } else {
+                Some((
+                    *flange_from_tool.rotation.to_rotation_matrix().matrix(),
+                    flange_from_tool.translation.vector,
+                ))
+            },
+            ik: IkGeometry::placeholder(),
+        };
+        robot.ik = IkGeometry::derive(&robot)?;
+        Ok(robot)
+    }
+
+    /// The ABB IRB120 (3 kg / 0.58 m): the paper's Table 1 (modified DH), with the data-sheet ranges and
+    /// speeds of ABB ROB0149EN_D, flange as TCP.
+    pub fn irb120() -> Robot {
+        presets::irb120()
+    }
+
+    /// Parses a robot file (TOML, units in the key names; see [`RobotFile`]).
+    ///
+    /// # Errors
+    /// [`Error::Config`] naming the key for malformed TOML, unknown keys, a wrong joint count, non-finite
+    /// numbers or `min > max`; [`Error::Structure`] for a table the analytic IK cannot handle.
+    pub fn from_toml_str(text: &str) -> Result<Robot> {
+        RobotFile::parse(text)?.build()
+    }
+
+    /// The robot's display name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// How the link table is read.
+    pub fn convention(&self) -> Convention {
+        self.convention
+    }
+
+    /// The link table, one row per joint.
+    pub fn links(&self) -> &[Link; DOF] {
+        &self.links
+    }
+
+    /// Range and rate limits per joint.
+    pub fn limits(&self) -> &[JointLimit; DOF] {
+        &self.limits
+    }
+
+    /// The tool (TCP) frame in the flange frame.
+    pub fn flange_from_tool(&self) -> &Pose {
+        &self.flange_from_tool
+    }
+
+    /// A copy of this robot with another tool transform.
+    pub fn with_tool(&self, flange_from_tool: Pose) -> Result<Robot> {
+        Robot::new(
+            self.name.clone(),
+            self.convention,
+            self.links,
+            self.limits,
+            flange_from_tool,
+        )
+    }
+
+    /// The first joint whose value lies outside its range, as an [`Error::JointLimit`].
+    pub fn check_ranges(&self, q: &Joints) -> Result<()> {
+        for i in 0..DOF {
+            let l = &self.limits[i];
+            if !l.contains(q[i]) {
+                return Err(Error::JointLimit {
+                    joint: i + 1,
+                    value: q[i],
+                    min: l.min,
+                    max: l.max,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The robot file (TOML) that describes this robot.
+    pub fn to_toml_string(&self) -> String {
+        RobotFile::from_robot(self).to_toml_string()
+    }
+}
