@@ -36,15 +36,19 @@
 
 #![deny(missing_docs)]
 
+pub mod dynamics;
 pub mod error;
+pub mod interp;
 pub mod kinematics;
 pub mod math;
 pub mod nodes;
 pub mod path;
 pub mod robot;
 pub mod timing;
+pub mod trajectory;
 
 pub use error::{Error, Result};
 pub use kinematics::{IkSolutions, NoSolution};
 pub use math::{Joints, Pose, Real};
 pub use robot::{Convention, JointLimit, Link, Robot};
+pub use trajectory::{Samples, State, Trajectory};

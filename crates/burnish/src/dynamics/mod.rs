@@ -1,0 +1,1 @@
+//! Rigid-body dynamics and the drive-train energy model.
