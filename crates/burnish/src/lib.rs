@@ -42,6 +42,7 @@ pub mod interp;
 pub mod kinematics;
 pub mod math;
 pub mod nodes;
+pub mod paper;
 pub mod path;
 pub mod robot;
 pub mod timing;

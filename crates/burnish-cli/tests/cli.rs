@@ -1,0 +1,321 @@
+//! The `burnish` binary end to end, in temporary directories.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+use serde_json::Value;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_burnish"))
+}
+
+/// A fresh temporary directory under the target directory.
+fn tempdir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("burnish-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn run_in(dir: &Path, args: &[&str]) -> Output {
+    bin().current_dir(dir).args(args).output().unwrap()
+}
+
+fn with_stdin(args: &[&str], input: &str) -> Output {
+    let mut child = bin()
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The process may exit before reading (a bad robot file): a broken pipe is not a failure here.
+    let _ = child.stdin.take().unwrap().write_all(input.as_bytes());
+    child.wait_with_output().unwrap()
+}
+
+fn stderr_line(o: &Output) -> String {
+    let s = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(s.trim_end().lines().count(), 1, "not one line: {s:?}");
+    s
+}
+
+#[test]
+fn plan_runs_the_default_experiment_into_out() {
+    let dir = tempdir("plan");
+    let o = run_in(&dir, &["plan"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("71 nodes") && text.contains("30.000 s"),
+        "{text}"
+    );
+    let csv = std::fs::read_to_string(dir.join("out/nodes.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    let mut expected = vec!["t_s", "x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"]
+        .into_iter()
+        .map(String::from)
+        .collect::<Vec<_>>();
+    for (p, u) in [("q", "rad"), ("qd", "rad_s"), ("qdd", "rad_s2")] {
+        for j in 1..=6 {
+            expected.push(format!("{p}{j}_{u}"));
+        }
+    }
+    assert_eq!(header, expected.join(","));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 71);
+    assert!(rows.iter().all(|r| r.len() == 26));
+    assert_eq!(rows[0][0], 0.0);
+    assert!((rows[70][0] - 30.0).abs() < 1e-12);
+    // The first node sits at the helix start: workpiece origin + (100, 0, 0) mm.
+    assert!((rows[0][1] - 0.3).abs() < 1e-12 && (rows[0][2] - 0.3).abs() < 1e-12);
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["nodes"]["count"], 71);
+    assert!((summary["duration_s"].as_f64().unwrap() - 30.0).abs() < 1e-12);
+    assert!(summary["departures_from_paper"].as_array().unwrap().len() >= 10);
+}
+
+#[test]
+fn print_config_round_trips_and_out_flag_works() {
+    let dir = tempdir("printcfg");
+    let o = run_in(&dir, &["plan", "--print-config"]);
+    assert!(o.status.success());
+    let printed = String::from_utf8(o.stdout).unwrap();
+    for key in [
+        "radius_mm",
+        "pitch_mm",
+        "speed_mm_s",
+        "max_step_deg",
+        "start_reference_deg",
+        "xyz_mm",
+    ] {
+        assert!(printed.contains(key), "missing {key} in\n{printed}");
+    }
+    // Nothing is written by --print-config.
+    assert!(!dir.join("out").exists());
+    std::fs::write(dir.join("cfg.toml"), &printed).unwrap();
+    let o = run_in(&dir, &["plan", "cfg.toml", "--out", "elsewhere", "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.stdout.is_empty());
+    let a = std::fs::read_to_string(dir.join("elsewhere/nodes.csv")).unwrap();
+    let o = run_in(&dir, &["plan", "--quiet"]);
+    assert!(o.status.success());
+    let b = std::fs::read_to_string(dir.join("out/nodes.csv")).unwrap();
+    assert_eq!(a, b, "the printed config must reproduce the default run");
+}
+
+#[test]
+fn bad_configs_fail_with_one_line_and_write_nothing() {
+    let dir = tempdir("badcfg");
+    let cases = [
+        (
+            "[path]\ntype = \"helix\"\nradius_mm = 100.0\nbogus_mm = 3.0\n",
+            "bogus_mm",
+        ),
+        ("[path]\ntype = \"spiral\"\n", "spiral"),
+        (
+            "[timing]\nlaw = \"axial-speed\"\nspeed_mm_s = -2.0\n",
+            "timing.speed_mm_s",
+        ),
+        ("[timing]\nlaw = \"duration\"\n", "timing.duration_s"),
+        ("[nodes]\ncount = 1\n", "nodes.count"),
+        (
+            "[path]\ntype = \"helix\"\nradius_mm = nan\n",
+            "path.radius_mm",
+        ),
+        ("[workpiece]\nxyz_mm = [900.0, 0.0, 0.0]\n", "unreachable"),
+        (
+            "[nodes]\nmax_step_deg = 0.1\n",
+            "branch discontinuity at node 1",
+        ),
+        ("[robot]\npreset = \"kr6\"\n", "robot.preset"),
+        ("[robot]\nfile = \"missing.toml\"\n", "missing.toml"),
+        ("[[path]]\n", "path"),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let name = format!("c{i}.toml");
+        std::fs::write(dir.join(&name), text).unwrap();
+        let out = format!("out{i}");
+        let o = run_in(&dir, &["plan", &name, "--out", &out]);
+        assert_eq!(o.status.code(), Some(1), "case {i}: {text}");
+        let err = stderr_line(&o);
+        assert!(err.starts_with("error: "), "{err}");
+        assert!(
+            err.contains(needle),
+            "case {i}: {err:?} should name {needle}"
+        );
+        assert!(!dir.join(&out).exists(), "case {i} wrote output");
+    }
+    // A failing run leaves an earlier good output untouched.
+    let o = run_in(&dir, &["plan", "--quiet", "--out", "keep"]);
+    assert!(o.status.success());
+    let before = std::fs::read(dir.join("keep/nodes.csv")).unwrap();
+    let o = run_in(&dir, &["plan", "c6.toml", "--out", "keep"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(std::fs::read(dir.join("keep/nodes.csv")).unwrap(), before);
+    let leftovers: Vec<_> = std::fs::read_dir(dir.join("keep")).unwrap().collect();
+    assert_eq!(leftovers.len(), 2, "staging folder left behind");
+}
+
+#[test]
+fn fk_ik_jacobian_json_lines() {
+    use std::f64::consts::PI;
+    let q = [PI / 6.0, PI / 3.0, PI / 4.0, PI / 2.0, PI / 3.0, PI / 4.0];
+    let input =
+        format!("{{\"q\":{q:?}}}\nnot json\n{{\"q\":[1,2,3]}}\n\n{{\"q\":[0,0,0,0,0,0]}}\n");
+    let o = with_stdin(&["fk"], &input);
+    assert!(o.status.success());
+    let out: Vec<Value> = String::from_utf8(o.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(out.len(), 5, "one output line per input line");
+    let pose = &out[0]["pose"];
+    // The paper's Eq. 9 position, in metres.
+    assert!((pose[0][3].as_f64().unwrap() - 0.1541186).abs() < 1e-7);
+    assert!((pose[2][2].as_f64().unwrap() + 0.4830).abs() < 1e-4);
+    assert!(
+        out[1]["error"].is_string() && out[2]["error"].is_string() && out[3]["error"].is_string()
+    );
+    assert!((out[4]["pose"][0][3].as_f64().unwrap() - 0.374).abs() < 1e-12);
+
+    // IK of that pose contains q; with a seed too; an unreachable pose gives [] and a reason.
+    let ik_in = format!(
+        "{{\"pose\":{}}}\n{{\"pose\":{},\"seed\":{q:?}}}\n{{\"pose\":[[1,0,0,2],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}}\n{{\"pose\":[[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}}\n",
+        pose, pose
+    );
+    let o = with_stdin(&["ik"], &ik_in);
+    let out: Vec<Value> = String::from_utf8(o.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(out.len(), 4);
+    for k in 0..2 {
+        let sols = out[k]["solutions"].as_array().unwrap();
+        assert!(sols.len() >= 2);
+        assert!(
+            sols.iter()
+                .any(|s| { (0..6).all(|j| (s[j].as_f64().unwrap() - q[j]).abs() < 1e-9) })
+        );
+    }
+    assert_eq!(out[2]["solutions"].as_array().unwrap().len(), 0);
+    assert!(out[2]["reason"].as_str().unwrap().contains("reachable"));
+    assert!(out[3]["error"].as_str().unwrap().contains("not a rotation"));
+
+    let o = with_stdin(
+        &["jacobian"],
+        &format!("{{\"q\":{q:?}}}\n{{\"q\":[0,0,0,0,0,0],\"x\":1}}\n"),
+    );
+    let out: Vec<Value> = String::from_utf8(o.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let j = out[0]["jacobian"].as_array().unwrap();
+    assert_eq!(j.len(), 6);
+    assert!((j[5][0].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    assert!(out[1]["error"].as_str().unwrap().contains("unknown field"));
+}
+
+#[test]
+fn cli_matches_the_rtb_reference_data() {
+    let text = include_str!("../../burnish/tests/data/kinematics_rtb.json");
+    let data: Value = serde_json::from_str(text).unwrap();
+    let mut input = String::new();
+    for case in data["jacobian"].as_array().unwrap() {
+        input.push_str(&format!("{{\"q\":{}}}\n", case["q"]));
+    }
+    let o = with_stdin(&["jacobian"], &input);
+    for (line, case) in String::from_utf8(o.stdout)
+        .unwrap()
+        .lines()
+        .zip(data["jacobian"].as_array().unwrap())
+    {
+        let v: Value = serde_json::from_str(line).unwrap();
+        for r in 0..6 {
+            for c in 0..6 {
+                let a = v["jacobian"][r][c].as_f64().unwrap();
+                let b = case["jacobian"][r][c].as_f64().unwrap();
+                assert!((a - b).abs() < 1e-12);
+            }
+        }
+    }
+}
+
+#[test]
+fn robot_show_and_robot_files() {
+    let dir = tempdir("robot");
+    let o = run_in(&dir, &["robot", "show"]);
+    assert!(o.status.success());
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        table.contains("ABB IRB120") && table.contains("374.000, 0.000, 630.000"),
+        "{table}"
+    );
+    let o = run_in(&dir, &["robot", "show", "--format", "toml"]);
+    let toml_text = String::from_utf8(o.stdout).unwrap();
+    std::fs::write(dir.join("r.toml"), &toml_text).unwrap();
+    let o = run_in(&dir, &["robot", "show", "--robot", "r.toml"]);
+    assert!(o.status.success());
+    assert_eq!(
+        String::from_utf8(o.stdout).unwrap(),
+        table,
+        "the printed robot file describes the same robot"
+    );
+    // Bad robot files: unknown key, wrong joint count, non-finite number, min > max, wrong structure.
+    let bad = [
+        (
+            toml_text.replacen("a_mm = 0.0", "a_mm = 0.0\nlength_mm = 1.0", 1),
+            "length_mm",
+        ),
+        (
+            toml_text.replacen("[[joint]]", "", 1).replacen(
+                "alpha_deg = 0.0\na_mm = 0.0\nd_mm = 290.0",
+                "",
+                1,
+            ),
+            "joint",
+        ),
+        (
+            toml_text.replacen("d_mm = 290.0", "d_mm = inf", 1),
+            "joint[1].d_mm",
+        ),
+        (
+            toml_text.replacen("min_deg = -165.0", "min_deg = 200.0", 1),
+            "joint[1].min_deg",
+        ),
+        (
+            toml_text.replacen("convention = \"mdh\"", "convention = \"xyz\"", 1),
+            "convention",
+        ),
+        (
+            toml_text.replacen(
+                "alpha_deg = -90.0\na_mm = 0.0\nd_mm = 0.0",
+                "alpha_deg = 0.0\na_mm = 0.0\nd_mm = 0.0",
+                1,
+            ),
+            "unsupported kinematic structure",
+        ),
+    ];
+    for (i, (text, needle)) in bad.iter().enumerate() {
+        let name = format!("bad{i}.toml");
+        std::fs::write(dir.join(&name), text).unwrap();
+        let o = run_in(&dir, &["robot", "show", "--robot", &name]);
+        assert_eq!(o.status.code(), Some(1), "case {i}");
+        let err = stderr_line(&o);
+        assert!(err.contains(needle), "case {i}: {err}");
+        let o = with_stdin(
+            &["fk", "--robot", &dir.join(&name).display().to_string()],
+            "{\"q\":[0,0,0,0,0,0]}\n",
+        );
+        assert_eq!(o.status.code(), Some(1));
+    }
+}
