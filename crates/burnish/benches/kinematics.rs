@@ -63,6 +63,40 @@ fn bench(c: &mut Criterion) {
         );
     }
 
+    // Same in-range solution sets: rs-opw-kinematics knows no ranges, so its solutions are filtered by
+    // the IRB120's, and compared with ours modulo a turn (both return joint 6 in (-pi, pi]).
+    let mut mismatches = 0;
+    for (p, o) in poses.iter().zip(&opw_poses) {
+        let ours = robot.inverse(p);
+        let theirs: Vec<Joints> = opw
+            .inverse(o)
+            .into_iter()
+            .map(Joints::from)
+            .filter(|q| {
+                (0..6).all(|i| {
+                    let l = robot.limits()[i];
+                    [
+                        q[i],
+                        q[i] - std::f64::consts::TAU,
+                        q[i] + std::f64::consts::TAU,
+                    ]
+                    .iter()
+                    .any(|x| *x >= l.min - 1e-9 && *x <= l.max + 1e-9)
+                })
+            })
+            .collect();
+        let same = |a: &Joints, b: &Joints| (a - b).map(burnish::math::wrap_pi).amax() < 1e-6;
+        let covered = theirs.iter().all(|t| ours.iter().any(|s| same(s, t)))
+            && ours.iter().all(|s| theirs.iter().any(|t| same(s, t)));
+        if !covered {
+            mismatches += 1;
+        }
+    }
+    eprintln!(
+        "IK solution sets: {} of {N} poses identical to rs-opw-kinematics",
+        N - mismatches
+    );
+
     let mut g = c.benchmark_group("fk");
     g.throughput(Throughput::Elements(N as u64));
     g.bench_function("burnish", |b| {
@@ -119,5 +153,30 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The node states of the default experiment: 71 nodes, each IK + Jacobian + bias + two solves.
+fn bench_nodes(c: &mut Criterion) {
+    use burnish::nodes::{NodeOptions, plan_nodes_into};
+    use burnish::path::{Handedness, Helix, Placement, ToolOrientation};
+    use burnish::timing::{Profile, TimeLaw};
+    let robot = Robot::irb120();
+    let frame = burnish::math::pose_from_xyz_rpy([0.2, 0.3, 0.4], [0.0; 3]);
+    let placement = Placement {
+        base_from_workpiece: frame,
+        orientation: ToolOrientation::Home.in_base(&robot, &frame),
+    };
+    let helix = Helix::new(0.1, 0.06, 1.0, 0.0, Handedness::Right, placement).unwrap();
+    let timing = TimeLaw::AxialSpeed(0.002)
+        .timing(&helix, Profile::Constant)
+        .unwrap();
+    let options = NodeOptions::default();
+    let mut nodes = Vec::with_capacity(options.count);
+    c.bench_function("nodes/default-experiment-71", |b| {
+        b.iter(|| {
+            plan_nodes_into(&robot, &helix, &timing, &options, &mut nodes).unwrap();
+            black_box(&nodes);
+        })
+    });
+}
+
+criterion_group!(benches, bench, bench_nodes);
 criterion_main!(benches);

@@ -36,6 +36,7 @@
 
 #![deny(missing_docs)]
 
+pub mod analysis;
 pub mod dynamics;
 pub mod error;
 pub mod interp;
@@ -44,6 +45,7 @@ pub mod math;
 pub mod nodes;
 pub mod paper;
 pub mod path;
+pub mod reference;
 pub mod robot;
 pub mod timing;
 pub mod trajectory;
