@@ -4,4 +4,5 @@
 
 #![deny(missing_docs)]
 
+pub mod export;
 pub mod plots;

@@ -113,11 +113,20 @@ fn range(panel: &Panel) -> ((f64, f64), (f64, f64)) {
         x.1 = x.0 + 1.0;
     }
     let span = y.1 - y.0;
-    let pad = if span > 0.0 { 0.05 * span } else { 1e-9_f64.max(y.0.abs() * 0.05) };
+    let pad = if span > 0.0 {
+        0.05 * span
+    } else {
+        1e-9_f64.max(y.0.abs() * 0.05)
+    };
     ((x.0, x.1), (y.0 - pad, y.1 + pad))
 }
 
-fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel, x_label: &str, caption: Option<&str>) {
+fn draw_panel(
+    area: &DrawingArea<SVGBackend, Shift>,
+    panel: &Panel,
+    x_label: &str,
+    caption: Option<&str>,
+) {
     let ((x0, x1), (y0, y1)) = range(panel);
     let mut builder = ChartBuilder::on(area);
     builder
@@ -148,8 +157,9 @@ fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel, x_label: &st
             chart.draw_series(LineSeries::new(pts, style))
         };
         if let Ok(d) = drawn {
-            d.label(s.name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+            d.label(s.name.as_str()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
         }
     }
     if panel.series.iter().any(|s| !s.name.is_empty()) {
@@ -164,7 +174,13 @@ fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel, x_label: &st
 }
 
 /// A figure of panels stacked vertically sharing the x label, as an SVG document.
-pub fn panels_svg(title: &str, x_label: &str, panels: &[Panel], width: u32, panel_height: u32) -> String {
+pub fn panels_svg(
+    title: &str,
+    x_label: &str,
+    panels: &[Panel],
+    width: u32,
+    panel_height: u32,
+) -> String {
     let mut svg = String::new();
     {
         let height = 40 + panel_height * panels.len().max(1) as u32;
@@ -236,10 +252,15 @@ fn draw_path3d(svg: &mut String, title: &str, series: &[(String, RGBColor, Vec<[
         for (name, color, pts) in series {
             let color = *color;
             let step = pts.len().div_ceil(MAX_POINTS).max(1);
-            let line: Vec<(f64, f64, f64)> = pts.iter().step_by(step).map(|p| (p[0], p[2], p[1])).collect();
+            let line: Vec<(f64, f64, f64)> = pts
+                .iter()
+                .step_by(step)
+                .map(|p| (p[0], p[2], p[1]))
+                .collect();
             if let Ok(d) = chart.draw_series(LineSeries::new(line, color.stroke_width(2))) {
-                d.label(name.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+                d.label(name.as_str()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                });
             }
         }
         let _ = chart
@@ -259,7 +280,18 @@ mod tests {
 
     #[test]
     fn decimation_keeps_extremes_and_ends() {
-        let pts: Vec<(f64, f64)> = (0..100_000).map(|i| (i as f64, if i == 54_321 { 9.0 } else { (i as f64 * 0.01).sin() })).collect();
+        let pts: Vec<(f64, f64)> = (0..100_000)
+            .map(|i| {
+                (
+                    i as f64,
+                    if i == 54_321 {
+                        9.0
+                    } else {
+                        (i as f64 * 0.01).sin()
+                    },
+                )
+            })
+            .collect();
         let d = decimate(&pts);
         assert!(d.len() <= MAX_POINTS + 2);
         assert!(d.iter().any(|p| p.1 == 9.0));
@@ -272,14 +304,25 @@ mod tests {
     fn svg_has_axes_legend_and_title() {
         let p = Panel {
             y_label: "q [deg]".into(),
-            series: vec![Series::new("joint 1", PALETTE[0], vec![(0.0, 0.0), (1.0, 2.0)])],
+            series: vec![Series::new(
+                "joint 1",
+                PALETTE[0],
+                vec![(0.0, 0.0), (1.0, 2.0)],
+            )],
         };
         let svg = panels_svg("Joint displacement", "t [s]", &[p], 800, 300);
         assert!(svg.starts_with("<svg"));
         for needle in ["Joint displacement", "t [s]", "q [deg]", "joint 1"] {
             assert!(svg.contains(needle), "missing {needle}");
         }
-        let svg3 = path3d_svg("TCP path", &[("ideal".into(), PALETTE[6], vec![[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]])]);
+        let svg3 = path3d_svg(
+            "TCP path",
+            &[(
+                "ideal".into(),
+                PALETTE[6],
+                vec![[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]],
+            )],
+        );
         assert!(svg3.contains("TCP path") && svg3.contains("ideal"));
     }
 }
