@@ -7,6 +7,7 @@ mod config;
 mod jsonl;
 mod output;
 mod plan;
+mod workspace;
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -44,6 +45,26 @@ enum Command {
         /// Print nothing on success.
         #[arg(long, short)]
         quiet: bool,
+    },
+    /// Sample the reachable workspace (Monte Carlo) and check that the path lies inside it.
+    Workspace {
+        /// Experiment configuration (robot and path); without it, the default experiment.
+        config: Option<PathBuf>,
+        /// Number of joint-space samples, uniform within the ranges.
+        #[arg(long, default_value_t = burnish::analysis::workspace::DEFAULT_SAMPLES)]
+        samples: usize,
+        /// Seed of the sampler (the same seed draws the same cloud).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// No progress bar, no text on success.
+        #[arg(long, short)]
+        quiet: bool,
+        /// Print the summary as JSON (for scripts).
+        #[arg(long)]
+        json: bool,
     },
     /// Inspect a robot model.
     Robot {
@@ -88,6 +109,14 @@ pub const DEFAULT_SPEED_MM_S: f64 = burnish::paper::AXIAL_SPEED_M_S * 1e3;
 
 /// The default experiment, as shipped in examples/paper.toml.
 const PAPER_TOML: &str = include_str!("../../../examples/paper.toml");
+
+/// The configuration file, or the built-in default experiment.
+fn load_config(path: &Option<PathBuf>) -> Result<config::Config> {
+    match path {
+        Some(path) => config::Config::read(path),
+        None => config::Config::parse(PAPER_TOML, "examples/paper.toml (built in)"),
+    }
+}
 
 fn robot_from(path: &Option<PathBuf>) -> Result<burnish::Robot> {
     match path {
@@ -158,16 +187,27 @@ fn run(cli: Cli) -> Result<()> {
             print_config,
             quiet,
         } => {
-            let cfg = match &config {
-                Some(path) => config::Config::read(path)?,
-                None => config::Config::parse(PAPER_TOML, "examples/paper.toml (built in)")?,
-            };
+            let cfg = load_config(&config)?;
             if print_config {
                 print!("{}", cfg.to_toml());
                 return Ok(());
             }
             let text = plan::run(cfg, &out)?;
             if !quiet {
+                print!("{text}");
+            }
+        }
+        Command::Workspace {
+            config,
+            samples,
+            seed,
+            out,
+            quiet,
+            json,
+        } => {
+            let cfg = load_config(&config)?;
+            let text = workspace::run(&cfg, samples, seed, &out, quiet, json)?;
+            if !quiet || json {
                 print!("{text}");
             }
         }

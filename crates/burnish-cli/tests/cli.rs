@@ -319,3 +319,60 @@ fn robot_show_and_robot_files() {
         assert_eq!(o.status.code(), Some(1));
     }
 }
+
+#[test]
+fn workspace_command_samples_and_checks_the_path() {
+    let dir = tempdir("workspace");
+    let o = run_in(&dir, &["workspace", "--samples", "20000", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["samples"], 20000);
+    assert_eq!(v["path"]["inside"], true);
+    let csv = std::fs::read_to_string(dir.join("out/workspace.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 20001);
+    assert!(
+        std::fs::read_to_string(dir.join("out/plots/workspace.svg"))
+            .unwrap()
+            .starts_with("<svg")
+    );
+    // The same seed draws the same cloud.
+    let o = run_in(
+        &dir,
+        &[
+            "workspace",
+            "--samples",
+            "20000",
+            "--quiet",
+            "--out",
+            "again",
+        ],
+    );
+    assert!(o.status.success());
+    assert_eq!(
+        csv,
+        std::fs::read_to_string(dir.join("again/workspace.csv")).unwrap()
+    );
+    // A helix far away: outside, and said so.
+    std::fs::write(
+        dir.join("far.toml"),
+        "[workpiece]\nxyz_mm = [700.0, 0.0, 300.0]\n",
+    )
+    .unwrap();
+    let o = run_in(
+        &dir,
+        &[
+            "workspace",
+            "far.toml",
+            "--samples",
+            "20000",
+            "--out",
+            "far",
+        ],
+    );
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.contains("the path leaves the workspace"), "{text}");
+    let o = run_in(&dir, &["workspace", "--samples", "0"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr_line(&o).contains("--samples"));
+}

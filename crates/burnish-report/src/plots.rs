@@ -326,3 +326,96 @@ mod tests {
         assert!(svg3.contains("TCP path") && svg3.contains("ideal"));
     }
 }
+
+/// Occupancy cell of the workspace projections [m].
+pub const WORKSPACE_CELL_M: f64 = 0.015;
+
+/// The workspace cloud projected on the XY (top) and XZ (side) planes as occupancy maps (cells of
+/// [`WORKSPACE_CELL_M`], shaded by how many samples fall in them), with the path drawn over them, as
+/// an SVG document (the paper's Fig. 4).
+pub fn workspace_svg(title: &str, cloud: &[[f64; 3]], path: &[[f64; 3]]) -> String {
+    let mut svg = String::new();
+    draw_workspace(&mut svg, title, cloud, path);
+    svg
+}
+
+fn draw_workspace(svg: &mut String, title: &str, cloud: &[[f64; 3]], path: &[[f64; 3]]) {
+    use std::collections::HashMap;
+    let root = SVGBackend::with_string(svg, (1300, 640)).into_drawing_area();
+    let _ = root.fill(&WHITE);
+    let (top, rest) = root.split_vertically(40);
+    let _ = top.titled(title, ("sans-serif", 20));
+    let halves = rest.split_evenly((1, 2));
+    for (area, (a, b, la, lb, name)) in halves.iter().zip([
+        (0usize, 1usize, "x [mm]", "y [mm]", "top view (XY)"),
+        (0usize, 2usize, "x [mm]", "z [mm]", "side view (XZ)"),
+    ]) {
+        let mut cells: HashMap<(i64, i64), u32> = HashMap::new();
+        for p in cloud {
+            let key = (
+                (p[a] / WORKSPACE_CELL_M).floor() as i64,
+                (p[b] / WORKSPACE_CELL_M).floor() as i64,
+            );
+            *cells.entry(key).or_insert(0) += 1;
+        }
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in cloud.iter().chain(path) {
+            lo = [lo[0].min(p[a]), lo[1].min(p[b])];
+            hi = [hi[0].max(p[a]), hi[1].max(p[b])];
+        }
+        if !lo[0].is_finite() {
+            lo = [-1.0, -1.0];
+            hi = [1.0, 1.0];
+        }
+        let mm = |x: f64| x * 1e3;
+        // Equal scales on both axes: pad the shorter range.
+        let (wa, wb) = (hi[0] - lo[0], hi[1] - lo[1]);
+        let w = wa.max(wb) * 1.05;
+        let (ca, cb) = (0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]));
+        let Ok(mut chart) = ChartBuilder::on(area)
+            .caption(name, ("sans-serif", 15))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(
+                mm(ca - w / 2.0)..mm(ca + w / 2.0),
+                mm(cb - w / 2.0)..mm(cb + w / 2.0),
+            )
+        else {
+            continue;
+        };
+        let _ = chart
+            .configure_mesh()
+            .x_desc(la)
+            .y_desc(lb)
+            .label_style(("sans-serif", 11))
+            .light_line_style(RGBColor(240, 240, 240))
+            .draw();
+        let max = cells.values().copied().max().unwrap_or(1) as f64;
+        let cell = mm(WORKSPACE_CELL_M);
+        let _ = chart.draw_series(cells.iter().map(|(&(i, j), &count)| {
+            let shade = 0.15 + 0.85 * (count as f64 / max).sqrt();
+            let x0 = i as f64 * cell;
+            let y0 = j as f64 * cell;
+            Rectangle::new(
+                [(x0, y0), (x0 + cell, y0 + cell)],
+                PALETTE[5].mix(shade).filled(),
+            )
+        }));
+        if !path.is_empty() {
+            let line: Vec<(f64, f64)> = path.iter().map(|p| (mm(p[a]), mm(p[b]))).collect();
+            if let Ok(d) = chart.draw_series(LineSeries::new(line, PALETTE[1].stroke_width(3))) {
+                d.label("path").legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], PALETTE[1].stroke_width(3))
+                });
+            }
+            let _ = chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.85))
+                .label_font(("sans-serif", 12))
+                .draw();
+        }
+    }
+    let _ = root.present();
+}
