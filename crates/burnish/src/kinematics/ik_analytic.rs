@@ -28,7 +28,7 @@ use std::fmt;
 
 use crate::error::{Error, Result};
 use crate::math::{
-    DOF, GEOMETRY_TOL, Joints, Mat3, Pose, Real, Vec3, atan2_slice, ceil_fast, floor_fast,
+    DOF, GEOMETRY_TOL, Joints, Mat3, Pose, Real, Vec3, atan2, atan2_slice, ceil_fast, floor_fast,
     rotate_vector, rotation_about, round_fast,
 };
 use crate::robot::{JointLimit, Robot};
@@ -46,9 +46,8 @@ const WRIST_SINGULAR_TOL: Real = 1e-10;
 
 /// Most solutions a 6R arm of this structure has.
 pub const MAX_SOLUTIONS: usize = 8;
-/// Batch lanes: (q1, q2, q3) for up to 4 arm configurations, then (q4, q5, q6) for up to 8 wrist roots.
-const ARM_LANES: usize = 12;
-const LANES: usize = ARM_LANES + 3 * MAX_SOLUTIONS;
+/// Batch lanes: (q4, q5, q6) for up to 8 wrist roots.
+const LANES: usize = 3 * MAX_SOLUTIONS;
 
 /// `x + pi` wrapped into (-pi, pi].
 #[inline(always)]
@@ -82,7 +81,7 @@ pub enum NoSolution {
     Orientation,
     /// Geometric solutions exist, but each has a joint outside its range.
     OutsideRanges {
-        /// How many geometric solutions were found.
+        /// How many geometric candidates were examined (arm configurations rejected early count once).
         candidates: usize,
         /// A joint (1-based) that is out of range in one of them.
         joint: usize,
@@ -120,7 +119,7 @@ impl fmt::Display for NoSolution {
                 value,
             } => write!(
                 f,
-                "all {candidates} geometric solutions violate a joint range (e.g. joint {joint} at {:.2} deg)",
+                "every geometric solution ({candidates} examined) violates a joint range (e.g. joint {joint} at {:.2} deg)",
                 value.to_degrees()
             ),
             NoSolution::NonFinite => write!(f, "the pose is not finite"),
@@ -180,6 +179,8 @@ pub(crate) struct IkGeometry {
     b: Vec3,
     a2_plus_b2: Real,
     ab: Real,
+    /// `h3 x b`: with `b` normal to h3, `R(h3, q3) b = cos q3 b + sin q3 (h3 x b)`.
+    h3_cross_b: Vec3,
     /// Law-of-cosines constants for q3: `a . b` and `a . (h3 x b)`.
     a3: Real,
     b3: Real,
@@ -215,6 +216,7 @@ impl IkGeometry {
             b: Vec3::zeros(),
             a2_plus_b2: 0.0,
             ab: 1.0,
+            h3_cross_b: Vec3::zeros(),
             a3: 0.0,
             b3: 0.0,
             sigma23: 1.0,
@@ -332,6 +334,7 @@ impl IkGeometry {
             b,
             a2_plus_b2: a.norm_squared() + b.norm_squared(),
             ab: a.norm() * b.norm(),
+            h3_cross_b: h[2].cross(&b),
             a3: a.dot(&b),
             b3: a.dot(&h[2].cross(&b)),
             sigma23: h[1].dot(&h[2]).signum(),
@@ -459,12 +462,15 @@ impl Robot {
         let g6 = rw0 * h[5];
         let gx = rw0 * g.x6;
 
-        // Angles as (sin, cos) pairs, turned into angles in one batch at the end: lanes 0..12 hold
-        // (q1, q2, q3) of up to four arm configurations, lanes 12.. (q4, q5, q6) of the wrist roots.
+        // Wrist angles as (sin, cos) pairs, turned into angles in one batch at the end: three lanes
+        // (q4, q5, q6) per solved wrist root. Arm angles (q1, q2, q3) are final once range-checked.
         let mut ys = [0.0; LANES];
         let mut xs = [1.0; LANES];
+        let mut arm_q = [[0.0; 3]; 4];
         let mut arms = 0usize;
-        let mut wrist_lanes = ARM_LANES;
+        let mut wrist_lanes = 0usize;
+        let mut candidates = 0usize;
+        let mut out_of_range: Option<(usize, Real)> = None;
         // Per candidate: its arm, its wrist lane, and whether it is the flipped twin of that root.
         let mut cands = [(0usize, 0usize, false); MAX_SOLUTIONS];
         let mut n = 0usize;
@@ -513,6 +519,7 @@ impl Robot {
             }
         }
 
+        let limits = self.limits();
         for &(cq1, sq1) in &q1_roots[..n1] {
             // The wrist centre, and the wrist targets, with joint 1 turned back to zero.
             let r1t = rotation_about(&h[0], cq1, -sq1);
@@ -540,14 +547,35 @@ impl Robot {
                     continue;
                 }
             };
+            // Arm joints are checked against their ranges as soon as they are known (after the reach test,
+            // so that an unreachable pose says so), and the wrist is only solved for arm configurations
+            // that can be used: q3 spans half a turn on the IRB120.
+            let q1_raw = atan2(sq1, cq1);
+            let Some(q1) = representative(q1_raw, &limits[0], seed_or_zero(0)) else {
+                out_of_range.get_or_insert((1, q1_raw));
+                candidates += 1;
+                continue;
+            };
             for &(cq3, sq3) in &q3_roots[..n3] {
-                let elbow = g.a + rotate_vector(&h[2], cq3, sq3, &g.b);
+                let q3_raw = atan2(sq3, cq3);
+                let Some(q3) = representative(q3_raw, &limits[2], seed_or_zero(2)) else {
+                    out_of_range.get_or_insert((3, q3_raw));
+                    candidates += 1;
+                    continue;
+                };
+                let elbow = g.a + g.b * cq3 + g.h3_cross_b * sq3;
                 let (cq2, sq2) = match sp1(&h[1], &elbow, &u_perp) {
                     Some(cs) => cs,
                     None => {
                         let (s, c) = crate::math::sin_cos(seed_or_zero(1));
                         (c, s)
                     }
+                };
+                let q2_raw = atan2(sq2, cq2);
+                let Some(q2) = representative(q2_raw, &limits[1], seed_or_zero(1)) else {
+                    out_of_range.get_or_insert((2, q2_raw));
+                    candidates += 1;
+                    continue;
                 };
                 // Axes 2 and 3 are parallel: R(h2,q2) R(h3,q3) = R(h2, q2 + sigma q3).
                 let c23 = cq2 * cq3 - g.sigma23 * sq2 * sq3;
@@ -575,8 +603,7 @@ impl Robot {
                 let singular = t_perp_sq.sqrt() < WRIST_SINGULAR_TOL;
                 let roots = if gamma0 == 0.0 || singular { 1 } else { 2 };
                 let arm = arms;
-                ys[3 * arm..3 * arm + 3].copy_from_slice(&[sq1, sq2, sq3]);
-                xs[3 * arm..3 * arm + 3].copy_from_slice(&[cq1, cq2, cq3]);
+                arm_q[arm] = [q1, q2, q3];
                 arms += 1;
                 // With a flip wrist the second root is the twin of the first: solve one only.
                 let solve_roots = if g.wrist_flip { 1 } else { roots };
@@ -616,32 +643,23 @@ impl Robot {
         }
 
         let mut raw = [0.0; LANES];
-        atan2_slice(&ys[..3 * arms], &xs[..3 * arms], &mut raw[..3 * arms]);
         atan2_slice(
-            &ys[ARM_LANES..wrist_lanes],
-            &xs[ARM_LANES..wrist_lanes],
-            &mut raw[ARM_LANES..wrist_lanes],
+            &ys[..wrist_lanes],
+            &xs[..wrist_lanes],
+            &mut raw[..wrist_lanes],
         );
-        let mut out_of_range: Option<(usize, Real)> = None;
+        candidates += n;
         for &(arm, wrist, flipped) in &cands[..n] {
-            let mut angles = [
-                raw[3 * arm],
-                raw[3 * arm + 1],
-                raw[3 * arm + 2],
-                raw[wrist],
-                raw[wrist + 1],
-                raw[wrist + 2],
-            ];
+            let mut w = [raw[wrist], raw[wrist + 1], raw[wrist + 2]];
             if flipped {
-                angles[3] = flip(angles[3]);
-                angles[4] = -angles[4];
-                angles[5] = flip(angles[5]);
+                w = [flip(w[0]), -w[1], flip(w[2])];
             }
-            let mut q = Joints::zeros();
+            let [q1, q2, q3] = arm_q[arm];
+            let mut q = Joints::new(q1, q2, q3, 0.0, 0.0, 0.0);
             let mut ok = true;
-            for i in 0..DOF {
-                let x = angles[i];
-                match representative(x, &self.limits()[i], seed_or_zero(i)) {
+            for i in 3..DOF {
+                let x = w[i - 3];
+                match representative(x, &limits[i], seed_or_zero(i)) {
                     Some(x) => q[i] = x,
                     None => {
                         out_of_range.get_or_insert((i + 1, x));
@@ -662,7 +680,7 @@ impl Robot {
         if out.len == 0 {
             out.none = Some(match (out_of_range, reason) {
                 (Some((joint, value)), _) => NoSolution::OutsideRanges {
-                    candidates: n,
+                    candidates,
                     joint,
                     value,
                 },
