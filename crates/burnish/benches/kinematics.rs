@@ -1,3 +1,5 @@
+#![allow(missing_docs)] // criterion_group! generates undocumented functions.
+
 //! Kinematics kernels against rs-opw-kinematics 3 on the same 1000 random in-range configurations.
 //!
 //! `cargo bench -p burnish --bench kinematics`. Each benchmark iteration processes all 1000 poses;

@@ -35,6 +35,9 @@
 //! ```
 
 #![deny(missing_docs)]
+// Units are written in brackets, `[m]`, `[rad/s]` (STYLE.md); rustdoc would take the one-word ones
+// for links to items that do not exist.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod analysis;
 pub mod dynamics;

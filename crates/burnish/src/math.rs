@@ -379,7 +379,7 @@ mod tests {
         };
         let mut worst_ulps: Real = 0.0;
         for i in 0..400_000 {
-            let scale = 10f64.powi((i % 9) as i32 - 4);
+            let scale = 10f64.powi(i % 9 - 4);
             let (y, x) = (next() * scale, next());
             let reference = y.atan2(x);
             let err = (atan2(y, x) - reference).abs();

@@ -527,17 +527,11 @@ fn other_structures_are_rejected_at_load() {
         other => panic!("expected a structure error, got {other:?}"),
     }
     // Wrist not spherical: an offset between axes 5 and 6.
-    let bad = OBLIQUE
-        .replacen(
-            "d_mm = 100.0\nmin_deg = -180.0",
-            "d_mm = 100.0\nmin_deg = -180.0",
-            1,
-        )
-        .replacen(
-            "alpha_deg = -60.0\na_mm = 0.0",
-            "alpha_deg = -60.0\na_mm = 25.0",
-            1,
-        );
+    let bad = OBLIQUE.replacen(
+        "alpha_deg = -60.0\na_mm = 0.0",
+        "alpha_deg = -60.0\na_mm = 25.0",
+        1,
+    );
     match Robot::from_toml_str(&bad) {
         Err(Error::Structure { reason }) => assert!(reason.contains("spherical"), "{reason}"),
         other => panic!("expected a structure error, got {other:?}"),

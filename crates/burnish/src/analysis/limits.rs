@@ -46,6 +46,9 @@ pub struct Violation {
     pub interval: (Real, Real),
 }
 
+/// An interval being tracked: (start, end, worst t, worst value, limit).
+type Open = (Real, Real, Real, Real, Real);
+
 /// Checks range, speed, and (where set) acceleration and jerk limits at period `dt` [s] over the whole
 /// trajectory, returning one [`Violation`] per joint, limit and contiguous interval.
 ///
@@ -60,7 +63,7 @@ pub fn check_limits(
     let limits = robot.limits();
     let mut out = Vec::new();
     // Open intervals per (joint, kind): (start, end, worst t, worst value, limit).
-    let mut open: [[Option<(Real, Real, Real, Real, Real)>; 4]; DOF] = [[None; 4]; DOF];
+    let mut open: [[Option<Open>; 4]; DOF] = [[None; 4]; DOF];
     let mut state = State::default();
     let kinds = [
         LimitKind::Position,

@@ -3,8 +3,10 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Convention, JointLimit, Link, Robot};
+use crate::dynamics::Drive;
+use crate::dynamics::model::{DynamicParams, RigidBody, STANDARD_GRAVITY};
 use crate::error::{Error, Result};
-use crate::math::{DOF, Pose, Real};
+use crate::math::{DOF, Pose, Real, Vec3};
 
 /// The contents of a robot file, as written (mm, deg). [`RobotFile::build`] converts to SI and validates.
 ///
@@ -21,10 +23,28 @@ use crate::math::{DOF, Pose, Real};
 /// max_speed_deg_s = 250.0
 /// max_accel_deg_s2 = 1000.0   # optional
 /// max_jerk_deg_s3 = 10000.0   # optional
+/// mass_kg = 3.067            # optional inertial data of link i, in link frame i
+/// com_mm = [0.1, -0.1, -51.6] #   (MDH frame i for mdh, DH frame i for dh); all three or none
+/// inertia_kg_m2 = [0.0123, 0.0124, 0.0104, 0.0, 0.0, 0.0]  # [ixx, iyy, izz, ixy, ixz, iyz] about the COM
+/// [joint.drive]               # optional drive train of joint i (needed by the energy model)
+/// gear_ratio = 120.0          # motor speed / joint speed, > 0
+/// rotor_inertia_kg_m2 = 2e-5  # motor side
+/// torque_constant_nm_a = 0.4
+/// resistance_ohm = 5.0
+/// gear_efficiency = 0.8       # (0, 1]
+/// viscous_nm_s_rad = 0.8      # link side
+/// coulomb_nm = 1.5            # link side
+/// regeneration = 0.0          # [0, 1]: share of braking power recovered; optional, default 0
 /// [tool]                      # optional; TCP in the flange frame
 /// xyz_mm = [0.0, 0.0, 0.0]
 /// rpy_deg = [0.0, 0.0, 0.0]   # or quaternion_wxyz = [1, 0, 0, 0]
+/// [payload]                   # optional; rigidly on the flange, in the flange frame
+/// mass_kg = 1.0
+/// com_mm = [0.0, 0.0, 50.0]
+/// inertia_kg_m2 = [1e-3, 1e-3, 1e-3, 0.0, 0.0, 0.0]
 /// ```
+///
+/// `gravity_m_s2 = [0.0, 0.0, -9.81]` (top level, optional) sets gravity in the base frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotFile {
@@ -32,11 +52,17 @@ pub struct RobotFile {
     pub name: String,
     /// `"mdh"` or `"dh"`.
     pub convention: String,
+    /// Gravitational acceleration in the base frame [m/s²]; `[0, 0, -9.81]` when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity_m_s2: Option<[Real; 3]>,
     /// One entry per joint, base to flange.
     pub joint: Vec<JointEntry>,
     /// TCP on the flange; identity when absent.
     #[serde(default, skip_serializing_if = "ToolEntry::is_identity")]
     pub tool: ToolEntry,
+    /// A payload on the flange, in the flange frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload: Option<PayloadEntry>,
 }
 
 /// One `[[joint]]` table of a robot file.
@@ -64,6 +90,124 @@ pub struct JointEntry {
     /// Jerk limit [deg/s³].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_jerk_deg_s3: Option<Real>,
+    /// Link mass [kg].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_kg: Option<Real>,
+    /// Centre of mass in the link frame [mm].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub com_mm: Option<[Real; 3]>,
+    /// Inertia tensor about the centre of mass, link-frame axes, `[ixx, iyy, izz, ixy, ixz, iyz]`
+    /// [kg m²].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertia_kg_m2: Option<[Real; 6]>,
+    /// The joint's drive train (`[joint.drive]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drive: Option<DriveEntry>,
+}
+
+/// The `[joint.drive]` table: gearbox, motor and friction of one joint (see [`Drive`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveEntry {
+    /// Gear ratio, motor speed / joint speed [-].
+    pub gear_ratio: Real,
+    /// Rotor inertia, motor side [kg m²].
+    pub rotor_inertia_kg_m2: Real,
+    /// Torque constant [N m/A].
+    pub torque_constant_nm_a: Real,
+    /// Winding resistance [ohm].
+    pub resistance_ohm: Real,
+    /// Gearbox efficiency, (0, 1] [-].
+    pub gear_efficiency: Real,
+    /// Viscous friction, link side [N m s/rad].
+    pub viscous_nm_s_rad: Real,
+    /// Coulomb friction, link side [N m].
+    pub coulomb_nm: Real,
+    /// Share of braking power recovered, [0, 1]; 0 when absent [-].
+    #[serde(default)]
+    pub regeneration: Real,
+}
+
+impl DriveEntry {
+    fn to_drive(&self) -> Drive {
+        Drive {
+            gear_ratio: self.gear_ratio,
+            rotor_inertia: self.rotor_inertia_kg_m2,
+            torque_constant: self.torque_constant_nm_a,
+            resistance: self.resistance_ohm,
+            gear_efficiency: self.gear_efficiency,
+            viscous: self.viscous_nm_s_rad,
+            coulomb: self.coulomb_nm,
+            regeneration: self.regeneration,
+        }
+    }
+
+    fn from_drive(d: &Drive) -> DriveEntry {
+        DriveEntry {
+            gear_ratio: d.gear_ratio,
+            rotor_inertia_kg_m2: d.rotor_inertia,
+            torque_constant_nm_a: d.torque_constant,
+            resistance_ohm: d.resistance,
+            gear_efficiency: d.gear_efficiency,
+            viscous_nm_s_rad: d.viscous,
+            coulomb_nm: d.coulomb,
+            regeneration: d.regeneration,
+        }
+    }
+}
+
+/// The `[payload]` table: a rigid body on the flange, in the flange frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadEntry {
+    /// Mass [kg].
+    pub mass_kg: Real,
+    /// Centre of mass in the flange frame [mm].
+    pub com_mm: [Real; 3],
+    /// Inertia about the centre of mass, flange axes, `[ixx, iyy, izz, ixy, ixz, iyz]` [kg m²].
+    pub inertia_kg_m2: [Real; 6],
+}
+
+/// A body from the three file keys; `key` names the table in messages.
+fn body_from_keys(
+    key: &str,
+    mass_kg: Option<Real>,
+    com_mm: Option<[Real; 3]>,
+    inertia_kg_m2: Option<[Real; 6]>,
+) -> Result<Option<RigidBody>> {
+    match (mass_kg, com_mm, inertia_kg_m2) {
+        (None, None, None) => Ok(None),
+        (Some(m), Some(c), Some(i)) => {
+            if let Some(k) = i.iter().position(|x| !x.is_finite()) {
+                return Err(Error::config(
+                    format!("{key}.inertia_kg_m2[{k}]"),
+                    format!("must be finite, got {}", i[k]),
+                ));
+            }
+            if let Some(k) = c.iter().position(|x| !x.is_finite()) {
+                return Err(Error::config(
+                    format!("{key}.com_mm[{k}]"),
+                    format!("must be finite, got {}", c[k]),
+                ));
+            }
+            let body = RigidBody::from_entries(m, c.map(|x| x * 1e-3), i);
+            body.validate(key)?;
+            Ok(Some(body))
+        }
+        (m, c, _) => {
+            let missing = if m.is_none() {
+                "mass_kg"
+            } else if c.is_none() {
+                "com_mm"
+            } else {
+                "inertia_kg_m2"
+            };
+            Err(Error::config(
+                format!("{key}.{missing}"),
+                "missing: mass_kg, com_mm and inertia_kg_m2 go together",
+            ))
+        }
+    }
 }
 
 /// The `[tool]` table: the TCP frame in the flange frame.
@@ -268,16 +412,36 @@ impl RobotFile {
             };
         }
         let tool = self.tool.to_pose("tool")?;
-        Robot::new(self.name.clone(), convention, links, limits, tool)
+        let robot = Robot::new(self.name.clone(), convention, links, limits, tool)?;
+        let mut dynamics = DynamicParams::default();
+        for (i, j) in self.joint.iter().enumerate() {
+            let key = format!("joint[{}]", i + 1);
+            dynamics.links[i] = body_from_keys(&key, j.mass_kg, j.com_mm, j.inertia_kg_m2)?;
+            dynamics.drives[i] = j.drive.as_ref().map(DriveEntry::to_drive);
+        }
+        if let Some(p) = &self.payload {
+            dynamics.payload = body_from_keys(
+                "payload",
+                Some(p.mass_kg),
+                Some(p.com_mm),
+                Some(p.inertia_kg_m2),
+            )?;
+        }
+        if let Some(g) = self.gravity_m_s2 {
+            dynamics.gravity = Vec3::from(g);
+        }
+        robot.with_dynamics(dynamics)
     }
 
     /// The file that describes `robot` (values converted back to mm and deg).
     pub fn from_robot(robot: &Robot) -> RobotFile {
+        let dynamics = robot.dynamics();
         let joint = robot
             .links()
             .iter()
             .zip(robot.limits())
-            .map(|(l, lim)| JointEntry {
+            .enumerate()
+            .map(|(i, (l, lim))| JointEntry {
                 alpha_deg: tidy(l.alpha.to_degrees()),
                 a_mm: tidy(l.a * 1e3),
                 d_mm: tidy(l.d * 1e3),
@@ -287,6 +451,10 @@ impl RobotFile {
                 max_speed_deg_s: tidy(lim.max_speed.to_degrees()),
                 max_accel_deg_s2: lim.max_accel.map(|v| tidy(v.to_degrees())),
                 max_jerk_deg_s3: lim.max_jerk.map(|v| tidy(v.to_degrees())),
+                mass_kg: dynamics.links[i].map(|b| b.mass),
+                com_mm: dynamics.links[i].map(|b| com_mm(&b)),
+                inertia_kg_m2: dynamics.links[i].map(|b| b.inertia_entries()),
+                drive: dynamics.drives[i].as_ref().map(DriveEntry::from_drive),
             })
             .collect();
         let t = robot.flange_from_tool();
@@ -300,11 +468,22 @@ impl RobotFile {
                 Some([q.w, q.i, q.j, q.k])
             },
         };
+        let g = dynamics.gravity;
         RobotFile {
             name: robot.name().to_string(),
             convention: robot.convention().file_name().to_string(),
+            gravity_m_s2: if g == Vec3::new(0.0, 0.0, -STANDARD_GRAVITY) {
+                None
+            } else {
+                Some(g.into())
+            },
             joint,
             tool,
+            payload: dynamics.payload.map(|b| PayloadEntry {
+                mass_kg: b.mass,
+                com_mm: com_mm(&b),
+                inertia_kg_m2: b.inertia_entries(),
+            }),
         }
     }
 
@@ -312,6 +491,15 @@ impl RobotFile {
     pub fn to_toml_string(&self) -> String {
         toml::to_string(self).unwrap_or_else(|e| format!("# cannot serialise robot: {e}\n"))
     }
+}
+
+/// A body's centre of mass in mm, as written in files.
+fn com_mm(b: &RigidBody) -> [Real; 3] {
+    [
+        tidy(b.com.x * 1e3),
+        tidy(b.com.y * 1e3),
+        tidy(b.com.z * 1e3),
+    ]
 }
 
 /// Rounds away the noise of a deg/rad or mm/m round trip (keeps 12 significant digits).

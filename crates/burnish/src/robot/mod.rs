@@ -9,12 +9,16 @@
 mod file;
 mod presets;
 
+use crate::dynamics::model::{DynamicParams, RigidModel};
 use crate::error::{Error, Result};
 use crate::kinematics::forward::Twist;
 use crate::kinematics::ik_analytic::IkGeometry;
 use crate::math::{DOF, Joints, Mat3, Pose, Real, Vec3};
 
-pub use file::RobotFile;
+pub use file::{DriveEntry, JointEntry, PayloadEntry, RobotFile, ToolEntry};
+
+/// The IRB120 robot file with the ROS-I inertia set, `crates/burnish/robots/irb120-rosi-inertia.toml`.
+const IRB120_ROSI_INERTIA_TOML: &str = include_str!("../../robots/irb120-rosi-inertia.toml");
 
 /// Joint ranges beyond this many radians (100 turns) are rejected as input errors [rad].
 pub const MAX_RANGE_RAD: Real = 200.0 * std::f64::consts::PI;
@@ -101,15 +105,19 @@ pub struct Robot {
     links: [Link; DOF],
     limits: [JointLimit; DOF],
     flange_from_tool: Pose,
+    dynamics: DynamicParams,
     // Derived at construction.
     pub(crate) twists: [Twist; DOF],
     /// The tool as rotation matrix and translation, `None` for the identity (TCP = flange).
     pub(crate) tool_rt: Option<(Mat3, Vec3)>,
     pub(crate) ik: IkGeometry,
+    /// The kernel form of the inertial data, `None` while some link has none.
+    pub(crate) rigid: Option<RigidModel>,
 }
 
 impl Robot {
-    /// Builds and validates a robot.
+    /// Builds and validates a robot, without inertial or drive-train data (add them with
+    /// [`Robot::with_dynamics`]).
     ///
     /// # Errors
     /// [`Error::Config`] for non-finite table entries, `min > max`, a non-positive speed limit;
@@ -193,6 +201,7 @@ impl Robot {
             links,
             limits,
             flange_from_tool,
+            dynamics: DynamicParams::default(),
             twists: links.map(|l| Twist::of(l.alpha)),
             tool_rt: if flange_from_tool == Pose::identity() {
                 None
@@ -203,15 +212,31 @@ impl Robot {
                 ))
             },
             ik: IkGeometry::placeholder(),
+            rigid: None,
         };
         robot.ik = IkGeometry::derive(&robot)?;
         Ok(robot)
     }
 
     /// The ABB IRB120 (3 kg / 0.58 m): the paper's Table 1 (modified DH), with the data-sheet ranges and
-    /// speeds of ABB ROB0149EN_D, flange as TCP.
+    /// speeds of ABB ROB0149EN_D, flange as TCP; CAD inertial data (irb120.md section 2.6: ROS-I masses
+    /// and centres of mass, SolidWorks-exporter tensors) and an ASSUMED drive train (irb120.md section
+    /// 3.4: gear ratios 120/120/120/100/100/80, no regeneration); see `robots/irb120.toml`.
     pub fn irb120() -> Robot {
         presets::irb120()
+    }
+
+    /// The IRB120 with the ROS-Industrial URDF's inertial data as published (irb120.md section 2.1,
+    /// the upper-bound tensors and the 0.137 kg link-6 placeholder), for sensitivity studies; same
+    /// kinematics and drive train as [`Robot::irb120`]. See `robots/irb120-rosi-inertia.toml`.
+    pub fn irb120_rosi_inertia() -> Robot {
+        static CELL: std::sync::OnceLock<Robot> = std::sync::OnceLock::new();
+        CELL.get_or_init(|| {
+            // Checked by the test suite, like the main preset: a failure is a build defect.
+            Robot::from_toml_str(IRB120_ROSI_INERTIA_TOML)
+                .expect("embedded IRB120 robot file is valid")
+        })
+        .clone()
     }
 
     /// Parses a robot file (TOML, units in the key names; see [`RobotFile`]).
@@ -248,7 +273,10 @@ impl Robot {
         &self.flange_from_tool
     }
 
-    /// A copy of this robot with another tool transform.
+    /// A copy of this robot with another tool transform (inertial and drive data kept).
+    ///
+    /// # Errors
+    /// As [`Robot::new`].
     pub fn with_tool(&self, flange_from_tool: Pose) -> Result<Robot> {
         Robot::new(
             self.name.clone(),
@@ -256,7 +284,34 @@ impl Robot {
             self.links,
             self.limits,
             flange_from_tool,
-        )
+        )?
+        .with_dynamics(self.dynamics.clone())
+    }
+
+    /// A copy of this robot with inertial data, payload, gravity and drive trains (see
+    /// [`DynamicParams`]; link bodies in the link frames of the table, the payload in the flange frame).
+    /// Data may be partial: the kinematics never needs them, and the dynamics names what is missing.
+    ///
+    /// # Errors
+    /// [`Error::Config`] naming the key and value of the first invalid entry
+    /// ([`DynamicParams::validate`]): non-finite values, negative masses, tensors that are not
+    /// positive semi-definite or break the triangle inequality, drive parameters out of their domain.
+    pub fn with_dynamics(&self, dynamics: DynamicParams) -> Result<Robot> {
+        dynamics.validate()?;
+        let mut robot = self.clone();
+        robot.rigid = RigidModel::derive(self.convention, &self.links, &dynamics);
+        robot.dynamics = dynamics;
+        Ok(robot)
+    }
+
+    /// The inertial data, payload, gravity and drive trains, as given (see [`Robot::with_dynamics`]).
+    pub fn dynamics(&self) -> &DynamicParams {
+        &self.dynamics
+    }
+
+    /// True if every link has inertial data, so the rigid-body dynamics can run.
+    pub fn has_inertia(&self) -> bool {
+        self.rigid.is_some()
     }
 
     /// The first joint whose value lies outside its range, as an [`Error::JointLimit`].
