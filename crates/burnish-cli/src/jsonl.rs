@@ -4,6 +4,7 @@
 use std::io::{BufRead, Write};
 
 use anyhow::{Result, anyhow};
+use burnish::dynamics::{Workspace, gravity_torques, mass_matrix, rnea};
 use burnish::math::ROTATION_TOL;
 use burnish::{Joints, Pose, Robot};
 use nalgebra::{Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion};
@@ -19,12 +20,22 @@ pub enum Kind {
     Ik,
     /// `{"q":[6]}` -> `{"jacobian":[[6] x 6]}`.
     Jacobian,
+    /// `{"q":[6],"qd":[6],"qdd":[6]}` -> `{"tau":[6]}`; `{"q":[6]}` -> `{"mass_matrix":[[6] x 6],"gravity":[6]}`.
+    Dynamics,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct QIn {
     q: [f64; 6],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DynIn {
+    q: [f64; 6],
+    qd: Option<[f64; 6]>,
+    qdd: Option<[f64; 6]>,
 }
 
 #[derive(Deserialize)]
@@ -77,8 +88,16 @@ fn finite(name: &str, xs: &[f64]) -> Result<()> {
     }
 }
 
-/// One input line to one output value.
-pub fn answer(kind: Kind, robot: &Robot, line: &str) -> Result<Value> {
+fn rows6(m: &nalgebra::Matrix6<f64>) -> Value {
+    Value::Array(
+        (0..6)
+            .map(|r| Value::Array((0..6).map(|c| json!(m[(r, c)])).collect()))
+            .collect(),
+    )
+}
+
+/// One input line to one output value (`ws` is the dynamics workspace, reused across lines).
+pub fn answer(kind: Kind, robot: &Robot, ws: &mut Workspace, line: &str) -> Result<Value> {
     if line.trim().is_empty() {
         return Err(anyhow!("empty line"));
     }
@@ -89,14 +108,29 @@ pub fn answer(kind: Kind, robot: &Robot, line: &str) -> Result<Value> {
             let q = Joints::from(input.q);
             Ok(match kind {
                 Kind::Fk => json!({ "pose": pose_rows(&robot.forward(&q)) }),
-                _ => {
-                    let j = robot.jacobian(&q);
-                    let rows: Vec<Value> = (0..6)
-                        .map(|r| Value::Array((0..6).map(|c| json!(j[(r, c)])).collect()))
-                        .collect();
-                    json!({ "jacobian": rows })
-                }
+                _ => json!({ "jacobian": rows6(&robot.jacobian(&q)) }),
             })
+        }
+        Kind::Dynamics => {
+            let input: DynIn = serde_json::from_str(line)?;
+            finite("q", &input.q)?;
+            let q = Joints::from(input.q);
+            match (input.qd, input.qdd) {
+                (Some(qd), Some(qdd)) => {
+                    finite("qd", &qd)?;
+                    finite("qdd", &qdd)?;
+                    let tau = *rnea(robot, ws, &q, &Joints::from(qd), &Joints::from(qdd))?;
+                    Ok(json!({ "tau": tau.as_slice() }))
+                }
+                (None, None) => {
+                    let m = *mass_matrix(robot, ws, &q)?;
+                    let g = *gravity_torques(robot, ws, &q)?;
+                    Ok(json!({ "mass_matrix": rows6(&m), "gravity": g.as_slice() }))
+                }
+                _ => Err(anyhow!(
+                    "give both qd and qdd (torques) or neither (mass matrix and gravity)"
+                )),
+            }
         }
         Kind::Ik => {
             let input: IkIn = serde_json::from_str(line)?;
@@ -120,9 +154,16 @@ pub fn answer(kind: Kind, robot: &Robot, line: &str) -> Result<Value> {
 
 /// Runs a JSON-lines command over `input`, writing to `output`.
 pub fn run(kind: Kind, robot: &Robot, input: impl BufRead, mut output: impl Write) -> Result<()> {
+    if matches!(kind, Kind::Dynamics) && !robot.has_inertia() {
+        return Err(anyhow!(
+            "robot {} has no inertial data: add mass_kg, com_mm and inertia_kg_m2 to every [[joint]]",
+            robot.name()
+        ));
+    }
+    let mut ws = Workspace::new();
     for line in input.lines() {
         let line = line?;
-        let value = match answer(kind, robot, &line) {
+        let value = match answer(kind, robot, &mut ws, &line) {
             Ok(v) => v,
             Err(e) => json!({ "error": format!("{e:#}") }),
         };

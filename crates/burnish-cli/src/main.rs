@@ -89,6 +89,13 @@ enum Command {
         #[arg(long)]
         robot: Option<PathBuf>,
     },
+    /// Rigid-body inverse dynamics with gravity (N m, no drive train):
+    /// `{"q":[6],"qd":[6],"qdd":[6]}` -> `{"tau":[6]}`; `{"q":[6]}` -> `{"mass_matrix":[[6] x 6],"gravity":[6]}`.
+    Dynamics {
+        /// Robot file (TOML) with inertial data; default: the irb120 preset.
+        #[arg(long)]
+        robot: Option<PathBuf>,
+    },
 }
 
 #[derive(Subcommand)]
@@ -235,6 +242,12 @@ fn run(cli: Cli) -> Result<()> {
         )?,
         Command::Jacobian { robot } => jsonl::run(
             jsonl::Kind::Jacobian,
+            &robot_from(&robot)?,
+            std::io::stdin().lock(),
+            stdout.lock(),
+        )?,
+        Command::Dynamics { robot } => jsonl::run(
+            jsonl::Kind::Dynamics,
             &robot_from(&robot)?,
             std::io::stdin().lock(),
             stdout.lock(),

@@ -376,3 +376,83 @@ fn workspace_command_samples_and_checks_the_path() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr_line(&o).contains("--samples"));
 }
+
+#[test]
+fn dynamics_json_lines_match_pinocchio() {
+    let text = include_str!("../../burnish/tests/data/dynamics_pinocchio.json");
+    let data: Value = serde_json::from_str(text).unwrap();
+    let dir = tempdir("dynamics");
+    for model in data["models"].as_array().unwrap() {
+        let robot_file = dir.join(format!("{}.toml", model["name"].as_str().unwrap()));
+        std::fs::write(&robot_file, model["robot_toml"].as_str().unwrap()).unwrap();
+        let mut input = String::new();
+        for case in model["cases"].as_array().unwrap() {
+            input.push_str(&format!(
+                "{{\"q\":{},\"qd\":{},\"qdd\":{}}}\n{{\"q\":{}}}\n",
+                case["q"], case["qd"], case["qdd"], case["q"]
+            ));
+        }
+        input.push_str("{\"q\":[0,0,0,0,0,0],\"qd\":[0,0,0,0,0,0]}\n");
+        let o = with_stdin(
+            &["dynamics", "--robot", robot_file.to_str().unwrap()],
+            &input,
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let lines: Vec<Value> = String::from_utf8(o.stdout)
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        let cases = model["cases"].as_array().unwrap();
+        assert_eq!(lines.len(), 2 * cases.len() + 1);
+        let close = |a: &Value, b: &Value| {
+            let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+            (a - b).abs() <= 1e-9 * b.abs().max(1e-3)
+        };
+        for (k, case) in cases.iter().enumerate() {
+            let tau = &lines[2 * k]["tau"];
+            for j in 0..6 {
+                assert!(
+                    close(&tau[j], &case["tau"][j]),
+                    "{} case {k} joint {j}",
+                    model["name"]
+                );
+                assert!(close(&lines[2 * k + 1]["gravity"][j], &case["gravity"][j]));
+                for c in 0..6 {
+                    assert!(close(
+                        &lines[2 * k + 1]["mass_matrix"][j][c],
+                        &case["mass_matrix"][j][c]
+                    ));
+                }
+            }
+        }
+        assert!(
+            lines.last().unwrap()["error"]
+                .as_str()
+                .unwrap()
+                .contains("qdd")
+        );
+    }
+    // A robot file without inertial data: a one-line error.
+    let o = with_stdin(&["robot", "show", "--format", "toml"], "");
+    std::fs::write(dir.join("bare.toml"), &o.stdout).unwrap();
+    let bare = String::from_utf8(o.stdout).unwrap();
+    let stripped: String = bare
+        .lines()
+        .filter(|l| {
+            !l.starts_with("mass_kg") && !l.starts_with("com_mm") && !l.starts_with("inertia_kg_m2")
+        })
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(dir.join("bare.toml"), stripped).unwrap();
+    let o = with_stdin(
+        &[
+            "dynamics",
+            "--robot",
+            dir.join("bare.toml").to_str().unwrap(),
+        ],
+        "{\"q\":[0,0,0,0,0,0]}\n",
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr_line(&o).contains("inertial data"));
+}
