@@ -17,6 +17,7 @@
 #include <iostream>
 #include <vector>
 
+#include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
 
@@ -99,6 +100,20 @@ int main(int argc, char** argv) {
   std::sort(per_call.begin(), per_call.end());
   std::printf("median_ns_per_call %.2f\n", per_call[per_call.size() / 2]);
   std::printf("min_ns_per_call %.2f\n", per_call.front());
+
+  // The Jacobian peer of crates/burnish/benches/kinematics.rs: computeJointJacobians (all joint
+  // Jacobians in the world frame, one forward pass) on the same 1000 configurations.
+  std::vector<double> jac_per_call;
+  for (int r = 0; r < rounds + 20; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < kStates; ++k) sink += pinocchio::computeJointJacobians(model, data, qs[k])(0, 5);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (r >= 20) {
+      jac_per_call.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / kStates);
+    }
+  }
+  std::sort(jac_per_call.begin(), jac_per_call.end());
+  std::printf("jacobian_median_ns_per_call %.2f\n", jac_per_call[jac_per_call.size() / 2]);
   if (sink == 42.0) std::printf("\n");  // keeps the timed calls observable
   return 0;
 }

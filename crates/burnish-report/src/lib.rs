@@ -3,6 +3,10 @@
 //! plans.
 
 #![deny(missing_docs)]
+// Units are written in brackets, `[m]`, `[s]` (STYLE.md); rustdoc would take the one-word ones for
+// links to items that do not exist.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod export;
+pub mod html;
 pub mod plots;

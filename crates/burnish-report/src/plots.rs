@@ -274,59 +274,6 @@ fn draw_path3d(svg: &mut String, title: &str, series: &[(String, RGBColor, Vec<[
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn decimation_keeps_extremes_and_ends() {
-        let pts: Vec<(f64, f64)> = (0..100_000)
-            .map(|i| {
-                (
-                    i as f64,
-                    if i == 54_321 {
-                        9.0
-                    } else {
-                        (i as f64 * 0.01).sin()
-                    },
-                )
-            })
-            .collect();
-        let d = decimate(&pts);
-        assert!(d.len() <= MAX_POINTS + 2);
-        assert!(d.iter().any(|p| p.1 == 9.0));
-        assert_eq!(d[0], pts[0]);
-        assert_eq!(*d.last().unwrap(), *pts.last().unwrap());
-        assert!(d.windows(2).all(|w| w[0].0 <= w[1].0));
-    }
-
-    #[test]
-    fn svg_has_axes_legend_and_title() {
-        let p = Panel {
-            y_label: "q [deg]".into(),
-            series: vec![Series::new(
-                "joint 1",
-                PALETTE[0],
-                vec![(0.0, 0.0), (1.0, 2.0)],
-            )],
-        };
-        let svg = panels_svg("Joint displacement", "t [s]", &[p], 800, 300);
-        assert!(svg.starts_with("<svg"));
-        for needle in ["Joint displacement", "t [s]", "q [deg]", "joint 1"] {
-            assert!(svg.contains(needle), "missing {needle}");
-        }
-        let svg3 = path3d_svg(
-            "TCP path",
-            &[(
-                "ideal".into(),
-                PALETTE[6],
-                vec![[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]],
-            )],
-        );
-        assert!(svg3.contains("TCP path") && svg3.contains("ideal"));
-    }
-}
-
 /// Occupancy cell of the workspace projections [m].
 pub const WORKSPACE_CELL_M: f64 = 0.015;
 
@@ -418,4 +365,57 @@ fn draw_workspace(svg: &mut String, title: &str, cloud: &[[f64; 3]], path: &[[f6
         }
     }
     let _ = root.present();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_extremes_and_ends() {
+        let pts: Vec<(f64, f64)> = (0..100_000)
+            .map(|i| {
+                (
+                    i as f64,
+                    if i == 54_321 {
+                        9.0
+                    } else {
+                        (i as f64 * 0.01).sin()
+                    },
+                )
+            })
+            .collect();
+        let d = decimate(&pts);
+        assert!(d.len() <= MAX_POINTS + 2);
+        assert!(d.iter().any(|p| p.1 == 9.0));
+        assert_eq!(d[0], pts[0]);
+        assert_eq!(*d.last().unwrap(), *pts.last().unwrap());
+        assert!(d.windows(2).all(|w| w[0].0 <= w[1].0));
+    }
+
+    #[test]
+    fn svg_has_axes_legend_and_title() {
+        let p = Panel {
+            y_label: "q [deg]".into(),
+            series: vec![Series::new(
+                "joint 1",
+                PALETTE[0],
+                vec![(0.0, 0.0), (1.0, 2.0)],
+            )],
+        };
+        let svg = panels_svg("Joint displacement", "t [s]", &[p], 800, 300);
+        assert!(svg.starts_with("<svg"));
+        for needle in ["Joint displacement", "t [s]", "q [deg]", "joint 1"] {
+            assert!(svg.contains(needle), "missing {needle}");
+        }
+        let svg3 = path3d_svg(
+            "TCP path",
+            &[(
+                "ideal".into(),
+                PALETTE[6],
+                vec![[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]],
+            )],
+        );
+        assert!(svg3.contains("TCP path") && svg3.contains("ideal"));
+    }
 }
