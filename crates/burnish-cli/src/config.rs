@@ -5,8 +5,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow, bail};
 use burnish::Robot;
+use burnish::experiment::{MethodKind, MethodOptions};
 use burnish::math::{Joints, Real, Vec3, pose_from_xyz_rpy};
-use burnish::nodes::NodeOptions;
+use burnish::nodes::{NodeOptions, NodeRates};
 use burnish::path::{
     Arc, Handedness, Helix, Line, Path as BurnishPath, Placement, ToolOrientation,
 };
@@ -31,6 +32,129 @@ pub struct Config {
     pub timing: TimingSection,
     /// Nodes and their checks.
     pub nodes: NodesSection,
+    /// Joint interpolation through the nodes and sampling.
+    pub interpolation: InterpolationSection,
+    /// Motor power and energy.
+    pub energy: EnergySection,
+    /// Files for controllers and other tools.
+    pub export: ExportSection,
+    /// Plots and the HTML report.
+    pub report: ReportSection,
+}
+
+/// `[interpolation]`: which methods, and how they are sampled.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InterpolationSection {
+    /// Methods to run: any of "linear", "lspb", "quintic", "bspline", "cartesian" (default: all).
+    pub methods: Vec<String>,
+    /// B-spline degree: 3, 5 or 7.
+    pub bspline_degree: usize,
+    /// LSPB blend time [s]; absent: 40 % of the median node spacing.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lspb_blend_s: Option<Real>,
+    /// Sampling period of the trajectories and of the Cartesian reference [ms] (4 ms: ABB EGM).
+    pub sample_period_ms: Real,
+    /// Period of the dense limit check between the nodes [ms].
+    pub limit_check_period_ms: Real,
+}
+
+impl Default for InterpolationSection {
+    fn default() -> Self {
+        InterpolationSection {
+            methods: MethodKind::ALL
+                .iter()
+                .map(|m| m.name().to_string())
+                .collect(),
+            bspline_degree: burnish::interp::DEFAULT_DEGREE,
+            lspb_blend_s: None,
+            sample_period_ms: burnish::experiment::DEFAULT_SAMPLE_PERIOD_S * 1e3,
+            limit_check_period_ms: burnish::experiment::DEFAULT_LIMIT_CHECK_PERIOD_S * 1e3,
+        }
+    }
+}
+
+/// `[energy]`: the drive-train energy model and its sensitivity study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnergySection {
+    /// Compute torques, power and energy (needs inertial and drive data in the robot file).
+    pub enabled: bool,
+    /// Rank the methods under changed drive-train parameters and inertia sets.
+    pub sensitivity: bool,
+    /// Relative change of each drive-train parameter in the sensitivity study (0.5 = +-50 %).
+    pub relative_change: Real,
+    /// Other inertia sets for the study: robot files, or "irb120-rosi" (the ROS-Industrial tensors).
+    /// Absent: "irb120-rosi" for the irb120 preset, none otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inertia_sets: Option<Vec<String>>,
+}
+
+impl Default for EnergySection {
+    fn default() -> Self {
+        EnergySection {
+            enabled: true,
+            sensitivity: true,
+            relative_change: 0.5,
+            inertia_sets: None,
+        }
+    }
+}
+
+/// `[export]`: one file per method and format in `out/export/`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExportSection {
+    /// ABB RAPID modules (`<method>.mod`).
+    pub rapid: bool,
+    /// Module name prefix (the method is appended: `BurnishPath_bspline`).
+    pub rapid_module: String,
+    /// Procedure name.
+    pub rapid_procedure: String,
+    /// Resampling period of the RAPID targets [ms].
+    pub rapid_period_ms: Real,
+    /// ROS trajectory_msgs/JointTrajectory JSON (`<method>.json`).
+    pub ros_json: bool,
+    /// CSV with torques and power per joint (`<method>.csv`).
+    pub csv: bool,
+}
+
+impl Default for ExportSection {
+    fn default() -> Self {
+        ExportSection {
+            rapid: true,
+            rapid_module: "BurnishPath".into(),
+            rapid_procedure: "main".into(),
+            rapid_period_ms: burnish_report::export::RAPID_DEFAULT_PERIOD_S * 1e3,
+            ros_json: true,
+            csv: true,
+        }
+    }
+}
+
+/// `[report]`: SVG plots and the HTML report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReportSection {
+    /// SVG plots in `out/plots/`.
+    pub plots: bool,
+    /// The self-contained `out/report.html`.
+    pub html: bool,
+    /// Frame period of the report's 3D animation [ms].
+    pub animation_period_ms: Real,
+    /// Monte Carlo samples of the workspace shown in the report and plots (0: none).
+    pub workspace_samples: usize,
+}
+
+impl Default for ReportSection {
+    fn default() -> Self {
+        ReportSection {
+            plots: true,
+            html: true,
+            animation_period_ms: 40.0,
+            workspace_samples: 20_000,
+        }
+    }
 }
 
 /// `[robot]`: a built-in preset or a robot file.
@@ -208,6 +332,9 @@ pub struct NodesSection {
     pub max_condition: Real,
     /// The first node takes the IK solution nearest this configuration [deg].
     pub start_reference_deg: [Real; 6],
+    /// Cartesian rates at the nodes: "exact" (from the path) or "paper-eq17" (the paper's Eq. 17 and
+    /// 20 as printed, wrong, to reproduce its results; helix only).
+    pub rates: String,
 }
 
 impl Default for NodesSection {
@@ -218,12 +345,13 @@ impl Default for NodesSection {
             max_step_deg: d.max_step.to_degrees(),
             max_condition: d.max_condition,
             start_reference_deg: [0.0; 6],
+            rates: "exact".into(),
         }
     }
 }
 
 /// A configuration turned into library objects.
-pub struct Experiment {
+pub struct Setup {
     /// The robot.
     pub robot: Robot,
     /// The path.
@@ -232,6 +360,12 @@ pub struct Experiment {
     pub timing: Timing,
     /// Node options.
     pub nodes: NodeOptions,
+    /// The methods to compare.
+    pub methods: Vec<MethodKind>,
+    /// Their options.
+    pub method_options: MethodOptions,
+    /// Other inertia sets for the sensitivity study: (name, robot).
+    pub inertia_sets: Vec<(String, Robot)>,
 }
 
 /// Turns a toml error into one line naming the source, the line and the table.
@@ -285,7 +419,7 @@ impl Config {
     }
 
     /// Builds the robot, path, timing and node options, checking every value.
-    pub fn build(&self) -> Result<Experiment> {
+    pub fn build(&self) -> Result<Setup> {
         let robot = load_robot(&self.robot)?;
         let frame = {
             let f = &self.workpiece;
@@ -398,12 +532,112 @@ impl Config {
             max_step: n.max_step_deg.to_radians(),
             max_condition: n.max_condition,
             start_reference: Joints::from(n.start_reference_deg.map(Real::to_radians)),
+            rates: match n.rates.as_str() {
+                "exact" => NodeRates::Exact,
+                "paper-eq17" => NodeRates::PaperEq17,
+                other => bail!("nodes.rates: must be \"exact\" or \"paper-eq17\", got \"{other}\""),
+            },
         };
-        Ok(Experiment {
+        let it = &self.interpolation;
+        if it.methods.is_empty() {
+            bail!("interpolation.methods: name at least one method");
+        }
+        let mut methods = Vec::new();
+        for name in &it.methods {
+            let m = MethodKind::parse(name)?;
+            if methods.contains(&m) {
+                bail!("interpolation.methods: \"{name}\" is listed twice");
+            }
+            methods.push(m);
+        }
+        if ![3, 5, 7].contains(&it.bspline_degree) {
+            bail!(
+                "interpolation.bspline_degree: must be 3, 5 or 7, got {}",
+                it.bspline_degree
+            );
+        }
+        for (key, v) in [
+            ("interpolation.sample_period_ms", it.sample_period_ms),
+            (
+                "interpolation.limit_check_period_ms",
+                it.limit_check_period_ms,
+            ),
+        ] {
+            if !(v.is_finite() && v >= 0.01) {
+                bail!("{key}: must be at least 0.01 ms, got {v}");
+            }
+        }
+        if let Some(b) = it.lspb_blend_s
+            && !(b.is_finite() && b > 0.0)
+        {
+            bail!("interpolation.lspb_blend_s: must be finite and positive, got {b}");
+        }
+        let method_options = MethodOptions {
+            bspline_degree: it.bspline_degree,
+            lspb_blend_time: it.lspb_blend_s,
+            sample_period: it.sample_period_ms * 1e-3,
+            limit_check_period: it.limit_check_period_ms * 1e-3,
+            energy: self.energy.enabled,
+        };
+        let e = &self.energy;
+        if !(e.relative_change.is_finite() && e.relative_change > 0.0 && e.relative_change < 1.0) {
+            bail!(
+                "energy.relative_change: must lie in (0, 1), got {}",
+                e.relative_change
+            );
+        }
+        let sets = match &e.inertia_sets {
+            Some(list) => list.clone(),
+            None if self.robot.file.is_none() && self.robot.preset == "irb120" => {
+                vec!["irb120-rosi".into()]
+            }
+            None => Vec::new(),
+        };
+        let mut inertia_sets = Vec::new();
+        for name in sets {
+            let r = if name == "irb120-rosi" {
+                Robot::irb120_rosi_inertia()
+            } else {
+                load_robot_file(Path::new(&name))
+                    .with_context(|| format!("energy.inertia_sets: \"{name}\""))?
+            };
+            inertia_sets.push((name, r));
+        }
+        let x = &self.export;
+        if x.rapid {
+            burnish_report::export::check_rapid_identifier("export.rapid_module", &x.rapid_module)?;
+            burnish_report::export::check_rapid_identifier(
+                "export.rapid_procedure",
+                &x.rapid_procedure,
+            )?;
+            for m in &methods {
+                burnish_report::export::check_rapid_identifier(
+                    "export.rapid_module",
+                    &format!("{}_{}", x.rapid_module, m.name()),
+                )?;
+            }
+            if !(x.rapid_period_ms.is_finite() && x.rapid_period_ms >= 1.0) {
+                bail!(
+                    "export.rapid_period_ms: must be at least 1 ms, got {}",
+                    x.rapid_period_ms
+                );
+            }
+        }
+        let r = &self.report;
+        if !(r.animation_period_ms.is_finite() && r.animation_period_ms >= 1.0) {
+            bail!(
+                "report.animation_period_ms: must be at least 1 ms, got {}",
+                r.animation_period_ms
+            );
+        }
+        Ok(Setup {
             robot,
             path,
             timing,
             nodes,
+            methods,
+            method_options,
+            inertia_sets,
         })
     }
 }

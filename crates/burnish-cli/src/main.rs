@@ -4,9 +4,11 @@
 //! usage errors exit with status 2.
 
 mod config;
+mod files;
 mod jsonl;
 mod output;
 mod plan;
+mod table;
 mod workspace;
 
 use std::io::Write;
@@ -45,6 +47,9 @@ enum Command {
         /// Print nothing on success.
         #[arg(long, short)]
         quiet: bool,
+        /// Print the summary as JSON instead of the table (for scripts).
+        #[arg(long)]
+        json: bool,
     },
     /// Sample the reachable workspace (Monte Carlo) and check that the path lies inside it.
     Workspace {
@@ -193,14 +198,17 @@ fn run(cli: Cli) -> Result<()> {
             out,
             print_config,
             quiet,
+            json,
         } => {
             let cfg = load_config(&config)?;
             if print_config {
                 print!("{}", cfg.to_toml());
                 return Ok(());
             }
-            let text = plan::run(cfg, &out)?;
-            if !quiet {
+            use std::io::IsTerminal;
+            let color = std::io::stdout().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+            let text = plan::run(cfg, &out, color, json)?;
+            if !quiet || json {
                 print!("{text}");
             }
         }

@@ -159,8 +159,14 @@ fn bad_configs_fail_with_one_line_and_write_nothing() {
     let o = run_in(&dir, &["plan", "c6.toml", "--out", "keep"]);
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(std::fs::read(dir.join("keep/nodes.csv")).unwrap(), before);
-    let leftovers: Vec<_> = std::fs::read_dir(dir.join("keep")).unwrap().collect();
-    assert_eq!(leftovers.len(), 2, "staging folder left behind");
+    let leftovers: Vec<String> = std::fs::read_dir(dir.join("keep"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert!(
+        leftovers.iter().all(|n| !n.starts_with(".burnish-staging")),
+        "staging folder left behind: {leftovers:?}"
+    );
 }
 
 #[test]
@@ -455,4 +461,192 @@ fn dynamics_json_lines_match_pinocchio() {
     );
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr_line(&o).contains("inertial data"));
+}
+
+#[test]
+fn plan_compares_the_methods_and_writes_every_output() {
+    let dir = tempdir("fullplan");
+    let o = run_in(&dir, &["plan", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let methods = s["methods"].as_object().unwrap();
+    for name in ["linear", "lspb", "quintic", "bspline", "cartesian"] {
+        let m = &methods[name];
+        for key in [
+            "energy_j",
+            "peak_power_w",
+            "rms_torque_nm",
+            "max_torque_nm",
+            "squared_jerk_total_rad2_s5",
+            "tcp_deviation",
+            "limit_violations",
+            "sawtooth_reversals",
+        ] {
+            assert!(!m[key].is_null(), "{name}.{key} missing");
+        }
+        let csv = std::fs::read_to_string(dir.join(format!("out/{name}.csv"))).unwrap();
+        let header = csv.lines().next().unwrap();
+        assert!(header.starts_with("t_s,q1_rad,"), "{header}");
+        assert!(
+            header.contains("qd1_rad_s,")
+                && header.contains("qdd1_rad_s2,")
+                && header.ends_with("qddd6_rad_s3")
+        );
+        assert_eq!(csv.lines().count(), 7502, "7501 samples at 4 ms over 30 s");
+        for ext in ["mod", "csv", "json"] {
+            assert!(
+                dir.join(format!("out/export/{name}.{ext}")).exists(),
+                "{name}.{ext}"
+            );
+        }
+        let export = std::fs::read_to_string(dir.join(format!("out/export/{name}.csv"))).unwrap();
+        assert!(export.lines().next().unwrap().ends_with("power6_w"));
+    }
+    // Continuity measured from the data: B-spline C4, quintic C2, LSPB C1, linear C0.
+    for (name, class) in [
+        ("bspline", "C4"),
+        ("quintic", "C2"),
+        ("lspb", "C1"),
+        ("linear", "C0"),
+    ] {
+        assert_eq!(methods[name]["continuity"]["class"], class, "{name}");
+    }
+    // With exact node rates the quintic and the B-spline follow the path to well under a micrometre;
+    // LSPB and linear cut corners by a tenth of a millimetre.
+    for name in ["quintic", "bspline"] {
+        assert!(
+            methods[name]["tcp_deviation"]["sync_max_mm"]
+                .as_f64()
+                .unwrap()
+                < 1e-3
+        );
+    }
+    assert!(
+        methods["lspb"]["tcp_deviation"]["sync_max_mm"]
+            .as_f64()
+            .unwrap()
+            > 0.01
+    );
+    // The energy comparison next to the paper's, with the assumptions and the sensitivity study.
+    let cmp = &s["energy_comparison"];
+    assert_eq!(cmp["paper"].as_array().unwrap().len(), 3);
+    assert!(cmp["statement"].as_str().unwrap().contains("0.975"));
+    assert!(
+        cmp["assumptions"][0]
+            .as_str()
+            .unwrap()
+            .starts_with("ASSUMPTION")
+    );
+    let sens = &s["energy_sensitivity"];
+    assert_eq!(sens["cases"].as_array().unwrap().len(), 17);
+    // Plots and the report.
+    for plot in [
+        "bspline_joints",
+        "zoom_joint4",
+        "zoom_joint6",
+        "joint6_comparison",
+        "tcp_path_3d",
+        "tcp_deviation",
+        "power",
+        "energy",
+        "workspace",
+    ] {
+        let svg = std::fs::read_to_string(dir.join(format!("out/plots/{plot}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg"), "{plot}");
+    }
+    let html = std::fs::read_to_string(dir.join("out/report.html")).unwrap();
+    assert!(html.contains("Where Burnish departs from the paper") && html.contains("ASSUMPTION"));
+    // Self-contained: no external resource is referenced.
+    for needle in ["src=\"http", "href=\"http", "url(http", "@import"] {
+        assert!(!html.contains(needle), "report references {needle}");
+    }
+}
+
+#[test]
+fn method_list_and_its_errors() {
+    let dir = tempdir("methods");
+    std::fs::write(
+        dir.join("two.toml"),
+        "[interpolation]\nmethods = [\"bspline\", \"lspb\"]\n[report]\nhtml = false\nplots = false\n[export]\nrapid = false\n",
+    )
+    .unwrap();
+    let o = run_in(&dir, &["plan", "two.toml", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(s["methods"].as_object().unwrap().len(), 2);
+    assert!(!dir.join("out/report.html").exists() && !dir.join("out/export/bspline.mod").exists());
+    assert!(dir.join("out/export/bspline.json").exists());
+    for (text, needle) in [
+        (
+            "[interpolation]\nmethods = [\"spline\"]\n",
+            "unknown method \"spline\"",
+        ),
+        ("[interpolation]\nmethods = []\n", "interpolation.methods"),
+        (
+            "[interpolation]\nbspline_degree = 4\n",
+            "interpolation.bspline_degree",
+        ),
+        (
+            "[interpolation]\nsample_period_ms = 0.0\n",
+            "interpolation.sample_period_ms",
+        ),
+        (
+            "[export]\nrapid_module = \"9lives\"\n",
+            "export.rapid_module",
+        ),
+        (
+            "[export]\nrapid_module = \"AModuleNameThatIsMuchTooLong\"\n",
+            "export.rapid_module",
+        ),
+        (
+            "[energy]\nrelative_change = 1.5\n",
+            "energy.relative_change",
+        ),
+    ] {
+        std::fs::write(dir.join("bad.toml"), text).unwrap();
+        let o = run_in(&dir, &["plan", "bad.toml", "--out", "bad"]);
+        assert_eq!(o.status.code(), Some(1), "{text}");
+        assert!(
+            stderr_line(&o).contains(needle),
+            "{text}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(!dir.join("bad").exists());
+    }
+}
+
+#[test]
+fn the_papers_node_rates_reproduce_its_sawtooth() {
+    let dir = tempdir("paperrates");
+    let cfg = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/paper-rates.toml"
+    ))
+    .unwrap();
+    std::fs::write(
+        dir.join("p.toml"),
+        cfg + "[report]\nhtml = false\nplots = false\n",
+    )
+    .unwrap();
+    let o = run_in(&dir, &["plan", "p.toml", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let m = &s["methods"];
+    let saw = |name: &str| m[name]["sawtooth_total"].as_u64().unwrap();
+    let rms = |name: &str| m[name]["tcp_deviation"]["sync_rms_mm"].as_f64().unwrap();
+    assert!(
+        saw("quintic") > 20 * saw("cartesian"),
+        "quintic {} vs reference {}",
+        saw("quintic"),
+        saw("cartesian")
+    );
+    assert!(saw("bspline") < saw("quintic") / 5);
+    assert!(rms("quintic") > 1.0 && rms("bspline") < rms("quintic") / 5.0);
+    // With exact rates (the default) the quintic is as good as the B-spline.
+    let o = run_in(&dir, &["plan", "--json", "--out", "exact"]);
+    let e: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        e["methods"]["quintic"]["sawtooth_total"],
+        e["methods"]["cartesian"]["sawtooth_total"]
+    );
 }

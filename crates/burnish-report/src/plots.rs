@@ -5,6 +5,8 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+pub use plotters::style::RGBColor;
+
 /// Colours for series, in order (colour-blind friendly: Okabe-Ito).
 pub const PALETTE: [RGBColor; 8] = [
     RGBColor(0, 114, 178),

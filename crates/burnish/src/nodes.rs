@@ -19,6 +19,16 @@ pub const DEFAULT_MAX_STEP_DEG: Real = 30.0;
 /// Default bound on the Jacobian's 2-norm condition number (SI units) at a node [-].
 pub const DEFAULT_MAX_CONDITION: Real = 1e4;
 
+/// Where the Cartesian rates at the nodes come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NodeRates {
+    /// The exact path derivatives and the time law (Burnish's default).
+    Exact,
+    /// The paper's Eq. 17 and Eq. 20, as printed (helix paths only): wrong, kept to reproduce the
+    /// paper's results (paper-notes.md items 4-5).
+    PaperEq17,
+}
+
 /// How nodes are placed and how their joint states are checked.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NodeOptions {
@@ -30,6 +40,8 @@ pub struct NodeOptions {
     pub max_condition: Real,
     /// The first node takes the IK solution nearest this configuration [rad] (default: home, q = 0).
     pub start_reference: Joints,
+    /// Where the node rates come from (default: exact).
+    pub rates: NodeRates,
 }
 
 impl Default for NodeOptions {
@@ -39,6 +51,7 @@ impl Default for NodeOptions {
             max_step: DEFAULT_MAX_STEP_DEG.to_radians(),
             max_condition: DEFAULT_MAX_CONDITION,
             start_reference: Joints::zeros(),
+            rates: NodeRates::Exact,
         }
     }
 }
@@ -233,7 +246,21 @@ pub fn plan_nodes_into(
     for i in 0..n {
         let s = length * (i as Real) / ((n - 1) as Real);
         let t = timing.time_at(s);
-        let (cartesian, s) = CartesianState::on_path(path, timing, t);
+        let (mut cartesian, s) = CartesianState::on_path(path, timing, t);
+        if options.rates == NodeRates::PaperEq17 {
+            let sd = timing.at(t).sd;
+            let (twist, accel) = path.paper_node_rates(s, sd).ok_or_else(|| {
+                Error::config(
+                    "nodes.rates",
+                    format!(
+                        "\"paper-eq17\" needs the paper's helix, not {}",
+                        path.describe()
+                    ),
+                )
+            })?;
+            cartesian.twist = twist;
+            cartesian.accel = accel;
+        }
         let joints = tracker.next(i, &cartesian)?;
         nodes.push(NodeState {
             t,

@@ -53,7 +53,8 @@ pub fn deviation_at(
             break;
         }
         let next = (s - g / h).clamp(0.0, length);
-        if (next - s).abs() < 1e-15 {
+        // 1e-13 m of path parameter is far below any deviation worth reporting.
+        if (next - s).abs() < 1e-13 {
             s = next;
             break;
         }
@@ -64,7 +65,7 @@ pub fn deviation_at(
         .min(sync);
     let d = ideal.pose.rotation.inverse() * pose.rotation;
     let qd = d.quaternion();
-    let angle = 2.0 * qd.imag().norm().atan2(qd.w.abs());
+    let angle = 2.0 * crate::math::atan2(qd.imag().norm(), qd.w.abs());
     (sync, geometric, angle)
 }
 

@@ -191,20 +191,58 @@ pub fn evaluate_with_drives(
     samples: &Samples,
     trace: &mut EnergyTrace,
 ) -> Result<EnergySummary> {
+    rigid_torques(robot, samples, trace)?;
+    apply_drives(drives, samples, trace)
+}
+
+/// The first half of [`evaluate_with_drives`]: the rigid-body joint torques (RNEA with gravity and
+/// payload) of every sample into `trace.rigid_torque`. They do not depend on the drive train, so a
+/// study that varies only the drives computes them once.
+///
+/// # Errors
+/// As [`check_samples`]; [`Error::Config`] naming the first missing inertial key.
+pub fn rigid_torques(robot: &Robot, samples: &Samples, trace: &mut EnergyTrace) -> Result<()> {
     let m = model(robot)?;
-    for (i, d) in drives.iter().enumerate() {
-        d.validate(&format!("joint[{}].drive", i + 1))?;
-    }
     check_samples(samples)?;
     let n = samples.len();
     trace.resize(n);
     let base_accel = -m.gravity;
-    let mut max_torque = Joints::zeros();
-    let mut peak = Real::NEG_INFINITY;
     for k in 0..n {
         let (q, qd, qdd) = (&samples.q[k], &samples.qd[k], &samples.qdd[k]);
         rnea_kernel(m, &mut trace.ws, q, qd, qdd, base_accel);
-        let tau = trace.ws.tau;
+        trace.t[k] = samples.t[k];
+        trace.rigid_torque[k] = trace.ws.tau;
+    }
+    Ok(())
+}
+
+/// The second half of [`evaluate_with_drives`]: friction, motor torques, currents, losses, power and
+/// energy from the rigid-body torques already in `trace` (from [`rigid_torques`] on the same
+/// `samples`).
+///
+/// # Errors
+/// [`Error::Config`] for an invalid drive; [`Error::InvalidInput`] when `trace` does not hold the rigid
+/// torques of `samples`.
+pub fn apply_drives(
+    drives: &[Drive; DOF],
+    samples: &Samples,
+    trace: &mut EnergyTrace,
+) -> Result<EnergySummary> {
+    for (i, d) in drives.iter().enumerate() {
+        d.validate(&format!("joint[{}].drive", i + 1))?;
+    }
+    let n = samples.len();
+    if trace.rigid_torque.len() != n || n < 2 || trace.t.first() != samples.t.first() {
+        return Err(Error::invalid(
+            "energy trace",
+            "does not hold the rigid-body torques of these samples (call rigid_torques first)",
+        ));
+    }
+    let mut max_torque = Joints::zeros();
+    let mut peak = Real::NEG_INFINITY;
+    for k in 0..n {
+        let (qd, qdd) = (&samples.qd[k], &samples.qdd[k]);
+        let tau = trace.rigid_torque[k];
         let mut total = 0.0;
         let mut out = [Joints::zeros(); 7];
         for j in 0..DOF {
@@ -219,8 +257,6 @@ pub fn evaluate_with_drives(
             total += s.electrical_power;
             max_torque[j] = max_torque[j].max(s.link_torque.abs());
         }
-        trace.t[k] = samples.t[k];
-        trace.rigid_torque[k] = tau;
         trace.friction_torque[k] = out[0];
         trace.link_torque[k] = out[1];
         trace.motor_torque[k] = out[2];

@@ -32,7 +32,10 @@ pub mod sensitivity;
 pub mod workspace;
 
 pub use drive::{Drive, DriveParameter, DriveSample};
-pub use energy::{EnergySummary, EnergyTrace, check_samples, evaluate, evaluate_with_drives};
+pub use energy::{
+    EnergySummary, EnergyTrace, apply_drives, check_samples, evaluate, evaluate_with_drives,
+    rigid_torques,
+};
 pub use model::{DynamicParams, RigidBody, STANDARD_GRAVITY};
 pub use rnea::{
     CenterOfMass, center_of_mass, coriolis_centrifugal, gravity_torques, kinetic_energy,

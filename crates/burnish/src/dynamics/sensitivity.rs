@@ -8,7 +8,7 @@
 
 use crate::Robot;
 use crate::dynamics::drive::{Drive, DriveParameter};
-use crate::dynamics::energy::{EnergyTrace, evaluate_with_drives};
+use crate::dynamics::energy::{EnergyTrace, apply_drives, rigid_torques};
 use crate::error::{Error, Result};
 use crate::math::{DOF, Joints, Real};
 use crate::trajectory::Samples;
@@ -119,15 +119,28 @@ impl Sensitivity {
     }
 }
 
+/// The rigid-body torques of every method under `robot`'s inertias, one trace per method: the drive
+/// cases reuse them, so the RNEA runs once per method and inertia set, not once per case.
+fn rigid_traces(robot: &Robot, methods: &[(&str, &Samples)]) -> Result<Vec<EnergyTrace>> {
+    methods
+        .iter()
+        .map(|(_, s)| {
+            let mut trace = EnergyTrace::new();
+            rigid_torques(robot, s, &mut trace)?;
+            Ok(trace)
+        })
+        .collect()
+}
+
 fn energies(
-    robot: &Robot,
     drives: &[Drive; DOF],
     methods: &[(&str, &Samples)],
-    trace: &mut EnergyTrace,
+    traces: &mut [EnergyTrace],
 ) -> Result<Vec<Real>> {
     methods
         .iter()
-        .map(|(_, s)| Ok(evaluate_with_drives(robot, drives, s, trace)?.energy_j))
+        .zip(traces.iter_mut())
+        .map(|((_, s), trace)| Ok(apply_drives(drives, s, trace)?.energy_j))
         .collect()
 }
 
@@ -159,8 +172,8 @@ pub fn sensitivity(
         }
     }
     let nominal_drives = robot.dynamics().complete_drives()?;
-    let mut trace = EnergyTrace::new();
-    let nominal = Ranking::new(energies(robot, &nominal_drives, methods, &mut trace)?);
+    let mut traces = rigid_traces(robot, methods)?;
+    let nominal = Ranking::new(energies(&nominal_drives, methods, &mut traces)?);
     let mut cases = Vec::new();
     let mut push = |label: String, perturbation: Perturbation, e: Vec<Real>| {
         let ranking = Ranking::new(e);
@@ -205,7 +218,7 @@ pub fn sensitivity(
                 ),
             };
             let clamped_to_nominal = drives == nominal_drives;
-            let e = energies(robot, &drives, methods, &mut trace)?;
+            let e = energies(&drives, methods, &mut traces)?;
             push(
                 label,
                 Perturbation::Drive {
@@ -228,7 +241,8 @@ pub fn sensitivity(
         params.links = other.dynamics().links;
         params.payload = other.dynamics().payload;
         let variant = robot.with_dynamics(params)?;
-        let e = energies(&variant, &nominal_drives, methods, &mut trace)?;
+        let mut variant_traces = rigid_traces(&variant, methods)?;
+        let e = energies(&nominal_drives, methods, &mut variant_traces)?;
         push(
             format!("inertia set \"{name}\""),
             Perturbation::InertiaSet {

@@ -4,6 +4,7 @@ use std::f64::consts::TAU;
 
 use super::{Path, PathPoint, Placement, check_finite_value, check_positive};
 use crate::error::Result;
+use crate::math::Spatial;
 use crate::math::{Real, Vec3, sin_cos};
 
 /// Which way a helix winds as it advances along +z.
@@ -95,6 +96,24 @@ impl Path for Helix {
 
     fn axial_rate(&self) -> Option<Real> {
         Some(self.pitch / TAU / self.per_rad)
+    }
+
+    /// Eq. 17 as printed: `v_x = w_z r sin(theta)`, `v_y = w_z r cos(theta)`, `v_z` the axial speed,
+    /// `w_x = w_y = 0`, `w_z = 2 pi / (p / pi)` with `p` in millimetres (so about 0.33 rad/s for
+    /// p = 60 mm); Eq. 20: zero acceleration. In the workpiece frame, turned into the base frame.
+    fn paper_node_rates(&self, s: Real, sd: Real) -> Option<(Spatial, Spatial)> {
+        let theta = self.start_angle + self.sigma * s.clamp(0.0, self.length()) / self.per_rad;
+        let (sn, cs) = sin_cos(theta);
+        let wz = TAU / (self.pitch * 1e3 / std::f64::consts::PI);
+        let v = Vec3::new(
+            wz * self.radius * sn,
+            wz * self.radius * cs,
+            self.pitch / TAU / self.per_rad * sd,
+        );
+        let w = Vec3::new(0.0, 0.0, wz);
+        let r = &self.placement.base_from_workpiece.rotation;
+        let (v, w) = (r * v, r * w);
+        Some((Spatial::new(v.x, v.y, v.z, w.x, w.y, w.z), Spatial::zeros()))
     }
 
     fn describe(&self) -> String {

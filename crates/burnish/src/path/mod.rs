@@ -45,6 +45,13 @@ pub trait Path: Send + Sync + std::fmt::Debug {
 
     /// A one-line description with units, for reports.
     fn describe(&self) -> String;
+
+    /// The paper's node twist and acceleration (Eq. 17 and Eq. 20) at `s` for a parameter rate `sd`
+    /// [m/s], where the path has them (the helix). They are wrong (paper-notes.md items 4-5) and exist
+    /// only to reproduce the paper: Burnish uses the exact derivatives.
+    fn paper_node_rates(&self, _s: Real, _sd: Real) -> Option<(Spatial, Spatial)> {
+        None
+    }
 }
 
 /// Where the tool points along a path: a constant orientation.

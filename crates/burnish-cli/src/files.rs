@@ -1,0 +1,695 @@
+//! The files of `burnish plan` beyond the node table: per-method samples, exports, plots, the report.
+
+use anyhow::Result;
+use burnish::analysis::deviation::deviation_at;
+use burnish::experiment::{MethodKind, MethodResult};
+use burnish::trajectory::State;
+use burnish::{Joints, Real, paper};
+use burnish_report::export::{
+    ExtraColumns, RapidOptions, rapid_module, ros_joint_trajectory, samples_csv,
+};
+use burnish_report::html::{Figure, ReportData, Scene, SceneMethod, Section, Table, render};
+use burnish_report::plots::{
+    PALETTE, Panel, RGBColor, Series, panels_svg, path3d_svg, workspace_svg,
+};
+use serde_json::Value;
+
+use crate::output::Output;
+use crate::plan::{PlanResult, drive_assumptions, energy_ratio, energy_statement};
+
+/// The colour of a method in every plot and in the 3D view.
+pub fn color(kind: MethodKind) -> RGBColor {
+    match kind {
+        MethodKind::Linear => PALETTE[4],
+        MethodKind::Lspb => PALETTE[2],
+        MethodKind::Quintic => PALETTE[1],
+        MethodKind::BSpline => PALETTE[0],
+        MethodKind::Cartesian => PALETTE[6],
+    }
+}
+
+fn css(c: RGBColor) -> String {
+    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
+}
+
+/// `<method>.csv` for every method: t, q, qd, qdd, qddd per joint.
+pub fn add_method_files(out: &mut Output, r: &PlanResult) -> Result<()> {
+    for m in &r.methods {
+        out.add(
+            format!("{}.csv", m.kind().name()),
+            samples_csv(&m.samples, &[]),
+        );
+    }
+    Ok(())
+}
+
+/// `export/<method>.mod`, `.csv` (with torques and power) and `.json` (ROS) per the `[export]` section.
+pub fn add_exports(out: &mut Output, r: &PlanResult) -> Result<()> {
+    let x = &r.config.export;
+    let robot = &r.setup.robot;
+    let names: [String; 6] = std::array::from_fn(|i| format!("joint_{}", i + 1));
+    for m in &r.methods {
+        let name = m.kind().name();
+        if x.rapid {
+            let options = RapidOptions {
+                module: format!("{}_{}", x.rapid_module, name),
+                procedure: x.rapid_procedure.clone(),
+                period_s: x.rapid_period_ms * 1e-3,
+                comment: format!(
+                    "Method: {}; path: {}",
+                    m.kind().label(),
+                    r.setup.path.describe()
+                ),
+                ..RapidOptions::default()
+            };
+            let text = rapid_module(robot, m.built.trajectory.as_ref(), &options)
+                .map_err(|e| anyhow::anyhow!("RAPID export of {name}: {e}"))?;
+            out.add(format!("export/{name}.mod"), text);
+        }
+        if x.csv {
+            let (tau, power): (Vec<[Real; 6]>, Vec<[Real; 6]>) = match &m.energy_trace {
+                Some(t) => (
+                    t.link_torque.iter().map(|v| (*v).into()).collect(),
+                    t.electrical_power.iter().map(|v| (*v).into()).collect(),
+                ),
+                None => (Vec::new(), Vec::new()),
+            };
+            let extra = if tau.is_empty() {
+                vec![]
+            } else {
+                vec![
+                    ExtraColumns {
+                        prefix: "tau",
+                        unit: "nm",
+                        values: &tau,
+                    },
+                    ExtraColumns {
+                        prefix: "power",
+                        unit: "w",
+                        values: &power,
+                    },
+                ]
+            };
+            out.add(
+                format!("export/{name}.csv"),
+                samples_csv(&m.samples, &extra),
+            );
+        }
+        if x.ros_json {
+            let v = ros_joint_trajectory(&m.samples, &names, "base_link");
+            out.add(
+                format!("export/{name}.json"),
+                serde_json::to_string(&v)? + "\n",
+            );
+        }
+    }
+    Ok(())
+}
+
+/// A plot and where it goes.
+pub struct NamedFigure {
+    /// File stem under `plots/`.
+    pub file: String,
+    /// Caption for the report.
+    pub caption: String,
+    /// The SVG document.
+    pub svg: String,
+}
+
+fn series(m: &MethodResult, joint: usize, f: &dyn Fn(&State) -> Real) -> Series {
+    let pts = (0..m.samples.len())
+        .map(|i| (m.samples.t[i], f(&m.samples.state(i))))
+        .collect();
+    let _ = joint;
+    Series::new(m.kind().label(), color(m.kind()), pts)
+}
+
+/// Every plot of the experiment.
+pub fn plots(r: &PlanResult) -> Vec<NamedFigure> {
+    let mut figs = Vec::new();
+    let deg = Real::to_degrees;
+    // Figs. 5-8: per method, q, qd, qdd, qddd of the six joints.
+    for m in &r.methods {
+        let quantity = |label: &str, f: &dyn Fn(&State, usize) -> Real| Panel {
+            y_label: label.to_string(),
+            series: (0..6)
+                .map(|j| {
+                    let pts = (0..m.samples.len())
+                        .map(|i| (m.samples.t[i], f(&m.samples.state(i), j)))
+                        .collect();
+                    Series::new(format!("joint {}", j + 1), PALETTE[j], pts)
+                })
+                .collect(),
+        };
+        let panels = [
+            quantity("q [deg]", &|s, j| deg(s.q[j])),
+            quantity("qd [deg/s]", &|s, j| deg(s.qd[j])),
+            quantity("qdd [deg/s2]", &|s, j| deg(s.qdd[j])),
+            quantity("qddd [deg/s3]", &|s, j| deg(s.qddd[j])),
+        ];
+        figs.push(NamedFigure {
+            file: format!("{}_joints", m.kind().name()),
+            caption: format!(
+                "{}: joint displacement, velocity, acceleration and jerk (the paper's Figs. 5-8).",
+                m.kind().label()
+            ),
+            svg: panels_svg(
+                &format!("{}: joints 1-6", m.kind().label()),
+                "t [s]",
+                &panels,
+                1100,
+                260,
+            ),
+        });
+    }
+    // Figs. 6b-c, 7b-c: zoom on joints 4 and 6, around the middle of the motion, with the deviation
+    // from the Cartesian reference where the sawtooth shows.
+    let reference = r.method(MethodKind::Cartesian);
+    let n = r.nodes.len();
+    if n >= 4 {
+        let mid = n / 2;
+        let (t0, t1) = (r.nodes[mid - 1].t, r.nodes[(mid + 2).min(n - 1)].t);
+        for joint in [3usize, 5] {
+            let window = |m: &MethodResult, f: &dyn Fn(&State, Option<&State>) -> Real| {
+                let mut pts = Vec::new();
+                let mut rs = State::default();
+                for i in 0..m.samples.len() {
+                    let t = m.samples.t[i];
+                    if t < t0 || t > t1 {
+                        continue;
+                    }
+                    let s = m.samples.state(i);
+                    let rref = reference.map(|c| {
+                        c.built.trajectory.at_time(t, &mut rs);
+                        &rs
+                    });
+                    pts.push((t, f(&s, rref)));
+                }
+                Series::new(m.kind().label(), color(m.kind()), pts)
+            };
+            let mut panels = vec![Panel {
+                y_label: format!("q{} [deg]", joint + 1),
+                series: r
+                    .methods
+                    .iter()
+                    .map(|m| window(m, &|s, _| deg(s.q[joint])))
+                    .collect(),
+            }];
+            if reference.is_some() {
+                panels.push(Panel {
+                    y_label: format!("q{} - reference [deg]", joint + 1),
+                    series: r
+                        .methods
+                        .iter()
+                        .map(|m| window(m, &|s, c| deg(s.q[joint] - c.map_or(0.0, |c| c.q[joint]))))
+                        .collect(),
+                });
+            }
+            panels.push(Panel {
+                y_label: format!("qdd{} [deg/s2]", joint + 1),
+                series: r
+                    .methods
+                    .iter()
+                    .map(|m| window(m, &|s, _| deg(s.qdd[joint])))
+                    .collect(),
+            });
+            figs.push(NamedFigure {
+                file: format!("zoom_joint{}", joint + 1),
+                caption: format!(
+                    "Joint {} between nodes {} and {} (the paper's Figs. 6{} and 7{}): displacement, its deviation from the Cartesian reference, and acceleration. {}",
+                    joint + 1,
+                    mid - 1,
+                    (mid + 2).min(n - 1),
+                    if joint == 3 { "b" } else { "c" },
+                    if joint == 3 { "b" } else { "c" },
+                    zoom_finding(r, joint)
+                ),
+                svg: panels_svg(
+                    &format!("Joint {} around the middle of the helix", joint + 1),
+                    "t [s]",
+                    &panels,
+                    1100,
+                    280,
+                ),
+            });
+        }
+    }
+    // Fig. 8: joint 6, q, qd, qdd of every method.
+    let j6 = |label: &str, f: &dyn Fn(&State) -> Real| Panel {
+        y_label: label.to_string(),
+        series: r.methods.iter().map(|m| series(m, 5, f)).collect(),
+    };
+    figs.push(NamedFigure {
+        file: "joint6_comparison".into(),
+        caption:
+            "Joint 6 by every method: displacement, velocity and acceleration (the paper's Fig. 8)."
+                .into(),
+        svg: panels_svg(
+            "Joint 6: every method",
+            "t [s]",
+            &[
+                j6("q6 [deg]", &|s| deg(s.q[5])),
+                j6("qd6 [deg/s]", &|s| deg(s.qd[5])),
+                j6("qdd6 [deg/s2]", &|s| deg(s.qdd[5])),
+            ],
+            1100,
+            260,
+        ),
+    });
+    // Fig. 9: TCP path in 3D with the ideal helix.
+    let robot = &r.setup.robot;
+    let ideal: Vec<[Real; 3]> = (0..=720)
+        .map(|i| {
+            let s = r.setup.path.length() * i as Real / 720.0;
+            (r.setup.path.sample(s).pose.translation.vector * 1e3).into()
+        })
+        .collect();
+    let mut traces = vec![("ideal path".to_string(), PALETTE[7], ideal)];
+    for m in &r.methods {
+        let pts: Vec<[Real; 3]> = m
+            .samples
+            .q
+            .iter()
+            .step_by(4)
+            .map(|q| (robot.forward(q).translation.vector * 1e3).into())
+            .collect();
+        traces.push((m.kind().label().to_string(), color(m.kind()), pts));
+    }
+    figs.push(NamedFigure {
+        file: "tcp_path_3d".into(),
+        caption: "The TCP path of every method and the ideal helix, in mm (the paper's Fig. 9). At this scale they coincide; the deviation plot shows the differences.".into(),
+        svg: path3d_svg("TCP path [mm]", &traces),
+    });
+    // TCP deviation against time.
+    let dev = Panel {
+        y_label: "TCP deviation [mm]".into(),
+        series: r
+            .methods
+            .iter()
+            .map(|m| {
+                let pts = (0..m.samples.len())
+                    .step_by(2)
+                    .map(|i| {
+                        let (sync, _, _) = deviation_at(
+                            robot,
+                            r.setup.path.as_ref(),
+                            &r.setup.timing,
+                            m.samples.t[i],
+                            &m.samples.q[i],
+                        );
+                        (m.samples.t[i], sync * 1e3)
+                    })
+                    .collect();
+                Series::new(m.kind().label(), color(m.kind()), pts)
+            })
+            .collect(),
+    };
+    figs.push(NamedFigure {
+        file: "tcp_deviation".into(),
+        caption: "Distance of the TCP from the ideal path point of the same time, every method."
+            .into(),
+        svg: panels_svg(
+            "TCP deviation from the ideal path",
+            "t [s]",
+            &[dev],
+            1100,
+            340,
+        ),
+    });
+    // Figs. 10-11: total motor power and cumulative energy.
+    let with_energy: Vec<&MethodResult> = r
+        .methods
+        .iter()
+        .filter(|m| m.energy_trace.is_some())
+        .collect();
+    if !with_energy.is_empty() {
+        let trace_panel =
+            |label: &str, f: &dyn Fn(&burnish::dynamics::EnergyTrace, usize) -> Real| Panel {
+                y_label: label.to_string(),
+                series: with_energy
+                    .iter()
+                    .map(|m| {
+                        let t = m.energy_trace.as_ref().map_or(&[][..], |t| &t.t[..]);
+                        let tr = m.energy_trace.as_ref();
+                        let pts = (0..t.len())
+                            .filter_map(|i| tr.map(|tr| (t[i], f(tr, i))))
+                            .collect();
+                        Series::new(m.kind().label(), color(m.kind()), pts)
+                    })
+                    .collect(),
+            };
+        figs.push(NamedFigure {
+            file: "power".into(),
+            caption: "Total electrical power of the six motors (the paper's Fig. 10). Drive-train parameters are assumptions.".into(),
+            svg: panels_svg("Total motor power", "t [s]", &[trace_panel("power [W]", &|t, i| t.total_power[i])], 1100, 340),
+        });
+        figs.push(NamedFigure {
+            file: "energy".into(),
+            caption: "Cumulative electrical energy of the six motors (the paper's Fig. 11). Drive-train parameters are assumptions.".into(),
+            svg: panels_svg("Cumulative motor energy", "t [s]", &[trace_panel("energy [J]", &|t, i| t.energy[i])], 1100, 340),
+        });
+    }
+    if let Some((cloud, _)) = &r.workspace {
+        let path: Vec<[Real; 3]> = (0..=360)
+            .map(|i| {
+                let s = r.setup.path.length() * i as Real / 360.0;
+                r.setup.path.sample(s).pose.translation.vector.into()
+            })
+            .collect();
+        figs.push(NamedFigure {
+            file: "workspace".into(),
+            caption: format!(
+                "Reachable TCP positions ({} Monte Carlo samples of the joint space) with the path (the paper's Fig. 4).",
+                cloud.len()
+            ),
+            svg: workspace_svg(&format!("{}: workspace and path", robot.name()), cloud, &path),
+        });
+    }
+    figs
+}
+
+/// What the zoom plots show, from the numbers: which methods stay on the reference, which cut corners,
+/// and how their acceleration reversals compare with the reference's.
+fn zoom_finding(r: &PlanResult, joint: usize) -> String {
+    let Some(reference) = r.method(MethodKind::Cartesian) else {
+        return String::new();
+    };
+    let mut parts = Vec::new();
+    for m in r
+        .methods
+        .iter()
+        .filter(|m| m.kind() != MethodKind::Cartesian)
+    {
+        let mut worst: Real = 0.0;
+        let mut st = State::default();
+        for i in (0..m.samples.len()).step_by(5) {
+            reference.built.trajectory.at_time(m.samples.t[i], &mut st);
+            worst = worst.max((m.samples.q[i][joint] - st.q[joint]).abs());
+        }
+        parts.push(format!(
+            "{}: up to {:.2e} deg from the reference, {} acceleration reversals on this joint (reference {})",
+            m.kind().label(),
+            worst.to_degrees(),
+            m.rates.sawtooth[joint],
+            reference.rates.sawtooth[joint]
+        ));
+    }
+    format!("Measured over the whole motion: {}.", parts.join("; "))
+}
+
+fn fmt(x: Real, digits: usize) -> String {
+    format!("{x:.digits$}")
+}
+
+/// The HTML report.
+pub fn report_html(r: &PlanResult, summary: &Value, figures: &[NamedFigure]) -> Result<String> {
+    let robot = &r.setup.robot;
+    let mut data = ReportData::new(format!(
+        "Burnish report: {} on the {}",
+        r.setup.path.describe(),
+        robot.name()
+    ));
+    data.subtitle = format!(
+        "{} nodes, {:.3} s; methods: {}",
+        r.nodes.len(),
+        r.setup.timing.duration(),
+        r.methods
+            .iter()
+            .map(|m| m.kind().label())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let c = &r.config;
+    data.settings = vec![
+        ("robot".into(), robot.name().to_string()),
+        ("path".into(), r.setup.path.describe()),
+        (
+            "workpiece frame".into(),
+            format!(
+                "({}, {}, {}) mm, rpy ({}, {}, {}) deg",
+                c.workpiece.xyz_mm[0],
+                c.workpiece.xyz_mm[1],
+                c.workpiece.xyz_mm[2],
+                c.workpiece.rpy_deg[0],
+                c.workpiece.rpy_deg[1],
+                c.workpiece.rpy_deg[2]
+            ),
+        ),
+        ("tool orientation".into(), c.tool_orientation.mode.clone()),
+        (
+            "time law".into(),
+            format!(
+                "{} {}, profile {}",
+                c.timing.law,
+                c.timing
+                    .speed_mm_s
+                    .map(|v| format!("{v} mm/s"))
+                    .or(c.timing.duration_s.map(|v| format!("{v} s")))
+                    .unwrap_or_default(),
+                c.timing.profile
+            ),
+        ),
+        (
+            "duration".into(),
+            format!("{:.3} s", r.setup.timing.duration()),
+        ),
+        (
+            "nodes".into(),
+            format!(
+                "{}, {:.4} s apart",
+                r.nodes.len(),
+                r.nodes.get(1).map_or(0.0, |x| x.t - r.nodes[0].t)
+            ),
+        ),
+        (
+            "sampling".into(),
+            format!("{} ms", c.interpolation.sample_period_ms),
+        ),
+        (
+            "B-spline degree".into(),
+            c.interpolation.bspline_degree.to_string(),
+        ),
+        (
+            "limit check".into(),
+            format!("every {} ms", c.interpolation.limit_check_period_ms),
+        ),
+        (
+            "worst Jacobian condition".into(),
+            format!(
+                "{:.1} at node {}",
+                summary["nodes"]["max_condition_number"]
+                    .as_f64()
+                    .unwrap_or(0.0),
+                summary["nodes"]["max_condition_node"]
+            ),
+        ),
+    ];
+    // The comparison of the interpolation methods.
+    let mut t = Table::new(
+        "Interpolation methods compared",
+        vec![
+            "method",
+            "max |qdd| [deg/s2]",
+            "max |qddd| [deg/s3]",
+            "squared jerk [rad2/s5]",
+            "sawtooth (qdd reversals)",
+            "continuity",
+            "TCP deviation max / RMS [mm]",
+            "geometric max [mm]",
+            "limit violations",
+        ],
+    );
+    for m in &r.methods {
+        let rt = &m.rates;
+        t = t.with_row(vec![
+            m.kind().label().into(),
+            fmt(rt.max_abs_qdd.max().to_degrees(), 4),
+            fmt(rt.max_abs_qddd.max().to_degrees(), 3),
+            format!("{:.3e}", rt.squared_jerk_total()),
+            rt.sawtooth_total().to_string(),
+            m.continuity
+                .as_ref()
+                .map_or("exact path".into(), |c| format!("C{}", c.class.max(0))),
+            format!(
+                "{:.4} / {:.4}",
+                m.deviation.sync_max_m * 1e3,
+                m.deviation.sync_rms_m * 1e3
+            ),
+            fmt(m.deviation.geometric_max_m * 1e3, 4),
+            m.violations.len().to_string(),
+        ]);
+    }
+    data.tables.push(t.with_note(
+        "Maxima over the six joints; squared jerk is the integral of qddd squared summed over the joints; continuity is measured from one-sided derivatives at the interior nodes (the highest order k such that derivatives 0..k are continuous).",
+    ));
+    // Continuity in numbers.
+    let mut ct = Table::new(
+        "Jumps at the interior nodes, relative to each derivative's largest magnitude",
+        vec!["method", "q", "qd", "qdd", "qddd", "q''''"],
+    );
+    for m in r.methods.iter().filter(|m| m.continuity.is_some()) {
+        let c = m
+            .continuity
+            .as_ref()
+            .map(|c| c.relative_jump)
+            .unwrap_or_default();
+        let mut row = vec![m.kind().label().to_string()];
+        row.extend(c.iter().map(|x| format!("{x:.1e}")));
+        ct = ct.with_row(row);
+    }
+    data.tables
+        .push(ct.with_note("Below 1e-6 counts as continuous."));
+    if r.methods.iter().any(|m| m.energy.is_some()) {
+        let mut et = Table::new(
+            "Motor energy: Burnish and the paper",
+            vec![
+                "method",
+                "energy [J]",
+                "peak power [W]",
+                "ratio to LSPB",
+                "paper (RobotStudio)",
+                "paper ratio",
+            ],
+        );
+        for m in r.methods.iter().filter(|m| m.energy.is_some()) {
+            let e = m.energy.as_ref().map_or(0.0, |e| e.energy_j);
+            let p = m.energy.as_ref().map_or(0.0, |e| e.peak_power_w);
+            let paper_row = match m.kind() {
+                MethodKind::Lspb => Some(paper::PAPER_ENERGY[0]),
+                MethodKind::Quintic => Some(paper::PAPER_ENERGY[1]),
+                MethodKind::BSpline => Some(paper::PAPER_ENERGY[2]),
+                _ => None,
+            };
+            et = et.with_row(vec![
+                m.kind().label().into(),
+                fmt(e, 2),
+                fmt(p, 2),
+                energy_ratio(r, m.kind()).map_or("-".into(), |x| fmt(x, 3)),
+                paper_row.map_or("-".into(), |p| format!("{:.2} \"Wh\"", p.1)),
+                paper_row.map_or("-".into(), |p| fmt(p.2, 3)),
+            ]);
+        }
+        data.tables
+            .push(et.with_note(energy_statement(r).unwrap_or_default()));
+    }
+    if let Some(s) = &r.sensitivity {
+        let mut st = Table::new("Energy ranking under changed assumptions", {
+            let mut cols = vec!["case".to_string()];
+            cols.extend(s.methods.iter().map(|m| format!("{m} [J]")));
+            cols.push("order".into());
+            cols.push("same as nominal".into());
+            cols
+        });
+        let mut add = |label: &str, energies: &[Real], order: &[usize], same: bool| {
+            let mut row = vec![label.to_string()];
+            row.extend(energies.iter().map(|e| fmt(*e, 2)));
+            row.push(
+                order
+                    .iter()
+                    .map(|&i| s.methods[i].as_str())
+                    .collect::<Vec<_>>()
+                    .join(" < "),
+            );
+            row.push(if same { "yes".into() } else { "NO".into() });
+            st = st.clone().with_row(row);
+        };
+        add("nominal", &s.nominal.energy_j, &s.nominal.order, true);
+        for case in &s.cases {
+            add(
+                &case.label,
+                &case.ranking.energy_j,
+                &case.ranking.order,
+                case.same_as_nominal,
+            );
+        }
+        data.tables.push(st.with_note(format!(
+            "The lowest-energy method is kept in {} of {} cases, the full order in {} of {}.",
+            s.best_kept(),
+            s.cases.len(),
+            s.order_kept(),
+            s.cases.len()
+        )));
+    }
+    let violations: Vec<String> = r
+        .methods
+        .iter()
+        .flat_map(|m| {
+            m.violations.iter().map(move |v| {
+                format!(
+                    "{}: joint {} {} {:.4} at t = {:.3} s (limit {:.4})",
+                    m.kind().label(),
+                    v.joint,
+                    v.kind.name(),
+                    v.value,
+                    v.t,
+                    v.limit
+                )
+            })
+        })
+        .collect();
+    for f in figures {
+        data.plots.push(Figure::new(&f.caption, &f.svg));
+    }
+    let mut findings = Section::new("Findings");
+    if let Some(s) = energy_statement(r) {
+        findings = findings.with_paragraph(&s);
+    }
+    findings = findings.with_paragraph(format!(
+        "Limit violations on the continuous trajectories (checked every {} ms): {}.",
+        c.interpolation.limit_check_period_ms,
+        if violations.is_empty() {
+            "none".to_string()
+        } else {
+            violations.len().to_string()
+        }
+    ));
+    for v in violations.iter().take(20) {
+        findings = findings.with_item(v);
+    }
+    data.sections.push(findings);
+    let mut dep = Section::new("Where Burnish departs from the paper");
+    for d in paper::DEPARTURES.iter() {
+        dep = dep.with_item(format!(
+            "{}: the paper: {}. Burnish: {}.",
+            d.paper, d.paper_says, d.burnish
+        ));
+    }
+    data.sections.push(dep);
+    if r.methods.iter().any(|m| m.energy.is_some()) {
+        let mut a = Section::new("Drive-train and inertia assumptions");
+        for line in drive_assumptions(r) {
+            a = a.with_item(&line);
+        }
+        data.sections.push(a);
+    }
+    // The 3D view.
+    let mut scene = Scene {
+        ideal_path: (0..=720)
+            .map(|i| {
+                let s = r.setup.path.length() * i as Real / 720.0;
+                r.setup.path.sample(s).pose.translation.vector.into()
+            })
+            .collect(),
+        workspace: r
+            .workspace
+            .as_ref()
+            .map(|(cloud, _)| cloud.clone())
+            .unwrap_or_default(),
+        ..Scene::default()
+    };
+    let period = c.report.animation_period_ms * 1e-3;
+    for m in &r.methods {
+        let sm = SceneMethod::from_trajectory(
+            robot,
+            m.kind().label(),
+            css(color(m.kind())),
+            m.built.trajectory.as_ref(),
+            period,
+        )
+        .map_err(|e| anyhow::anyhow!("3D view of {}: {e}", m.kind().name()))?;
+        scene.methods.push(sm);
+    }
+    data.scene = scene;
+    let _ = Joints::zeros();
+    Ok(render(&data))
+}

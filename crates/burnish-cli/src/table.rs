@@ -1,0 +1,182 @@
+//! The text printed by `burnish plan`: the comparison table, coloured on a terminal, plain otherwise.
+
+use std::fmt::Write as _;
+
+use burnish::Real;
+use burnish::experiment::MethodKind;
+use serde_json::Value;
+
+use crate::plan::{PlanResult, drive_assumptions, energy_ratio, energy_statement};
+
+/// ANSI styling, or none.
+struct Style(bool);
+
+impl Style {
+    fn bold(&self, s: &str) -> String {
+        if self.0 {
+            format!("\x1b[1m{s}\x1b[0m")
+        } else {
+            s.to_string()
+        }
+    }
+    fn dim(&self, s: &str) -> String {
+        if self.0 {
+            format!("\x1b[2m{s}\x1b[0m")
+        } else {
+            s.to_string()
+        }
+    }
+    fn method(&self, kind: MethodKind, s: &str) -> String {
+        if !self.0 {
+            return s.to_string();
+        }
+        let code = match kind {
+            MethodKind::Linear => "33",
+            MethodKind::Lspb => "32",
+            MethodKind::Quintic => "31",
+            MethodKind::BSpline => "34",
+            MethodKind::Cartesian => "37",
+        };
+        format!("\x1b[{code}m{s}\x1b[0m")
+    }
+    fn flag(&self, bad: bool, s: &str) -> String {
+        if self.0 && bad {
+            format!("\x1b[31m{s}\x1b[0m")
+        } else {
+            s.to_string()
+        }
+    }
+}
+
+/// The text summary of a plan run.
+pub fn text_summary(r: &PlanResult, summary: &Value, color: bool) -> String {
+    let st = Style(color);
+    let mut s = String::new();
+    let n = &r.nodes;
+    let _ = writeln!(s, "{}     {}", st.bold("robot"), r.setup.robot.name());
+    let _ = writeln!(s, "{}      {}", st.bold("path"), r.setup.path.describe());
+    let _ = writeln!(
+        s,
+        "{}    {:.3} s, {} nodes {:.4} s apart, worst Jacobian condition {:.1} (node {})",
+        st.bold("timing"),
+        r.setup.timing.duration(),
+        n.len(),
+        n.get(1).map_or(0.0, |x| x.t - n[0].t),
+        summary["nodes"]["max_condition_number"]
+            .as_f64()
+            .unwrap_or(0.0),
+        summary["nodes"]["max_condition_node"]
+    );
+    let _ = writeln!(s);
+    let header = format!(
+        "{:<26} {:>10} {:>11} {:>11} {:>9} {:>5} {:>17} {:>8}",
+        "method",
+        "max|qdd|",
+        "max|qddd|",
+        "sq. jerk",
+        "sawtooth",
+        "cont",
+        "TCP dev max/rms",
+        "limits"
+    );
+    let units = format!(
+        "{:<26} {:>10} {:>11} {:>11} {:>9} {:>5} {:>17} {:>8}",
+        "", "deg/s2", "deg/s3", "rad2/s5", "reversals", "", "mm", "violated"
+    );
+    let _ = writeln!(s, "{}", st.bold(&header));
+    let _ = writeln!(s, "{}", st.dim(&units));
+    for m in &r.methods {
+        let rt = &m.rates;
+        let label = format!("{:<26}", m.kind().label());
+        let _ = writeln!(
+            s,
+            "{} {:>10.4} {:>11.3} {:>11.3e} {:>9} {:>5} {:>17} {:>8}",
+            st.method(m.kind(), &label),
+            rt.max_abs_qdd.max().to_degrees(),
+            rt.max_abs_qddd.max().to_degrees(),
+            rt.squared_jerk_total(),
+            rt.sawtooth_total(),
+            m.continuity
+                .as_ref()
+                .map_or("exact".into(), |c| format!("C{}", c.class.max(0))),
+            format!(
+                "{:.4}/{:.4}",
+                m.deviation.sync_max_m * 1e3,
+                m.deviation.sync_rms_m * 1e3
+            ),
+            st.flag(
+                !m.violations.is_empty(),
+                &format!("{:>8}", m.violations.len())
+            )
+        );
+    }
+    if r.methods.iter().any(|m| m.energy.is_some()) {
+        let _ = writeln!(s);
+        let _ = writeln!(
+            s,
+            "{}",
+            st.bold(&format!(
+                "{:<26} {:>11} {:>11} {:>8}   {:>14} {:>8}",
+                "energy (drive train assumed)",
+                "energy [J]",
+                "peak [W]",
+                "ratio",
+                "paper (\"Wh\")",
+                "ratio"
+            ))
+        );
+        for m in r.methods.iter().filter(|m| m.energy.is_some()) {
+            let e = m.energy.as_ref().map_or(0.0, |e| e.energy_j);
+            let p = m.energy.as_ref().map_or(0.0, |e| e.peak_power_w);
+            let paper = match m.kind() {
+                MethodKind::Lspb => Some(burnish::paper::PAPER_ENERGY[0]),
+                MethodKind::Quintic => Some(burnish::paper::PAPER_ENERGY[1]),
+                MethodKind::BSpline => Some(burnish::paper::PAPER_ENERGY[2]),
+                _ => None,
+            };
+            let label = format!("{:<26}", m.kind().label());
+            let _ = writeln!(
+                s,
+                "{} {:>11.2} {:>11.2} {:>8}   {:>14} {:>8}",
+                st.method(m.kind(), &label),
+                e,
+                p,
+                energy_ratio(r, m.kind()).map_or("-".into(), |x: Real| format!("{x:.3}")),
+                paper.map_or("-".into(), |p| format!("{:.2}", p.1)),
+                paper.map_or("-".into(), |p| format!("{:.3}", p.2)),
+            );
+        }
+        if let Some(text) = energy_statement(r) {
+            let _ = writeln!(s);
+            for line in wrap(&text, 100) {
+                let _ = writeln!(s, "{line}");
+            }
+        }
+        let _ = writeln!(s);
+        for (i, line) in drive_assumptions(r).iter().enumerate() {
+            let text = if i == 0 { st.bold(line) } else { st.dim(line) };
+            let _ = writeln!(s, "{text}");
+        }
+    }
+    let _ = writeln!(s);
+    s
+}
+
+/// Greedy word wrap.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        if !line.is_empty() && line.len() + 1 + word.len() > width {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
+}

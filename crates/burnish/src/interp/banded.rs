@@ -1,0 +1,1214 @@
+//! Banded LU factorisation with partial pivoting, for the B-spline collocation system.
+//!
+//! Two forms of the same algorithm (LAPACK `dgbtrf`/`dgbtrs`, the same row interchanges):
+//! - [`BandMatrix`] + [`BandLu`]: the matrix stored, factorised once, then any number of solves with
+//!   any number of right-hand sides each.
+//! - [`solve_by_rows`] / [`solve_by_rows_in`]: the rows are produced one at a time inside the
+//!   elimination and never stored, the right-hand sides of all channels are eliminated alongside and
+//!   kept in registers, and only the upper factor is kept (compactly) for the back substitution. This
+//!   is what the B-spline fit uses: on 1e6 nodes memory traffic, not arithmetic, is the cost.
+//!
+//! The stored form uses LAPACK's `gbtrf` layout (Golub & Van Loan, *Matrix Computations*, 4th ed., §4.3.5;
+//! LAPACK Users' Guide, "band storage"): an `n x n` matrix with `kl` sub- and `ku` super-diagonals is
+//! kept column by column in `ldab = 2 kl + ku + 1` slots per column. Element `A(i, j)` lives in slot
+//! `kl + ku + i - j` of column `j`; the first `kl` slots of every column are the room the row
+//! interchanges of partial pivoting need for fill-in (the upper factor grows to `kl + ku`
+//! super-diagonals). Factorising costs `O(n kl (kl + ku))` and every right-hand side `O(n (2 kl + ku))`.
+//!
+//! Pivoting is not optional here: the rows that impose end derivatives make the collocation matrix
+//! lose total positivity, so elimination without row interchanges can meet tiny or zero pivots.
+//!
+//! ```
+//! use burnish::interp::banded::BandMatrix;
+//! // Tridiagonal [2 -1 0; -1 2 -1; 0 -1 2] x = b, two right-hand sides (row-major, 3 x 2).
+//! let mut a = BandMatrix::zeros(3, 1, 1)?;
+//! for i in 0..3 {
+//!     a.set(i, i, 2.0)?;
+//!     if i > 0 {
+//!         a.set(i, i - 1, -1.0)?;
+//!         a.set(i - 1, i, -1.0)?;
+//!     }
+//! }
+//! let lu = a.factor()?;
+//! let mut b = [1.0, 0.0, 0.0, 0.0, 1.0, 4.0];
+//! lu.solve(&mut b, 2)?;
+//! assert!((b[0] - 1.0).abs() < 1e-14 && (b[1] - 1.0).abs() < 1e-14);
+//! # Ok::<(), burnish::Error>(())
+//! ```
+
+use crate::error::{Error, Result};
+use crate::math::Real;
+
+/// A pivot is treated as zero when its magnitude is at most this multiple of the largest magnitude in
+/// its column of the original matrix [-]: rounding alone produces pivots of that relative size when
+/// the matrix is singular, so such a factor would be meaningless.
+pub const SINGULAR_PIVOT_TOL: Real = 4.0 * Real::EPSILON;
+
+/// A square band matrix in LAPACK `gbtrf` storage, with room for the fill-in of partial pivoting.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandMatrix {
+    n: usize,
+    kl: usize,
+    ku: usize,
+    ldab: usize,
+    /// Column-major, `ldab` slots per column; `A(i, j)` at `j * ldab + kl + ku + i - j`.
+    ab: Vec<Real>,
+}
+
+impl BandMatrix {
+    /// An `n x n` zero matrix with `kl` sub-diagonals and `ku` super-diagonals.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] if `n` is zero or the storage size overflows.
+    pub fn zeros(n: usize, kl: usize, ku: usize) -> Result<BandMatrix> {
+        if n == 0 {
+            return Err(Error::invalid("band matrix", "size must be at least 1"));
+        }
+        let ldab = kl
+            .checked_mul(2)
+            .and_then(|x| x.checked_add(ku))
+            .and_then(|x| x.checked_add(1));
+        let len = ldab.and_then(|l| l.checked_mul(n));
+        match (ldab, len) {
+            (Some(ldab), Some(len)) => Ok(BandMatrix {
+                n,
+                kl,
+                ku,
+                ldab,
+                ab: vec![0.0; len],
+            }),
+            _ => Err(Error::invalid(
+                "band matrix",
+                format!("storage for n = {n}, kl = {kl}, ku = {ku} overflows"),
+            )),
+        }
+    }
+
+    /// Number of rows (and columns).
+    pub fn size(&self) -> usize {
+        self.n
+    }
+
+    /// Number of sub-diagonals `kl`.
+    pub fn lower_bandwidth(&self) -> usize {
+        self.kl
+    }
+
+    /// Number of super-diagonals `ku` of the matrix as given (before fill-in).
+    pub fn upper_bandwidth(&self) -> usize {
+        self.ku
+    }
+
+    /// True if `(i, j)` is inside the matrix and its band (`j - ku <= i <= j + kl`).
+    #[inline]
+    pub fn in_band(&self, i: usize, j: usize) -> bool {
+        i < self.n && j < self.n && i <= j + self.kl && j <= i + self.ku
+    }
+
+    #[inline(always)]
+    fn slot(&self, i: usize, j: usize) -> usize {
+        j * self.ldab + self.kl + self.ku + i - j
+    }
+
+    /// Element `(i, j)`; zero outside the band or the matrix.
+    pub fn get(&self, i: usize, j: usize) -> Real {
+        if self.in_band(i, j) {
+            self.ab[self.slot(i, j)]
+        } else {
+            0.0
+        }
+    }
+
+    /// Sets element `(i, j)`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] if `(i, j)` lies outside the band or the matrix.
+    pub fn set(&mut self, i: usize, j: usize, value: Real) -> Result<()> {
+        if !self.in_band(i, j) {
+            return Err(self.outside(i, j));
+        }
+        let s = self.slot(i, j);
+        self.ab[s] = value;
+        Ok(())
+    }
+
+    /// Sets `A(i, first_col + c) = values[c]` for every `c`: one row segment at once.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] if any of those elements lies outside the band or the matrix.
+    #[inline]
+    pub fn set_row(&mut self, i: usize, first_col: usize, values: &[Real]) -> Result<()> {
+        if values.is_empty() {
+            return Ok(());
+        }
+        let last = first_col + values.len() - 1;
+        if !(self.in_band(i, first_col) && self.in_band(i, last)) {
+            let j = if self.in_band(i, first_col) {
+                last
+            } else {
+                first_col
+            };
+            return Err(self.outside(i, j));
+        }
+        // Along a row the slot index advances by ldab - 1 per column.
+        let stride = self.ldab - 1;
+        let start = self.slot(i, first_col);
+        for (c, v) in values.iter().enumerate() {
+            self.ab[start + c * stride] = *v;
+        }
+        Ok(())
+    }
+
+    fn outside(&self, i: usize, j: usize) -> Error {
+        Error::invalid(
+            "band matrix",
+            format!(
+                "element ({i}, {j}) is outside the {n} x {n} matrix with kl = {kl}, ku = {ku}",
+                n = self.n,
+                kl = self.kl,
+                ku = self.ku
+            ),
+        )
+    }
+
+    /// `y = A x` for `nrhs` vectors stored row-major (`x` and `y` are `n x nrhs`), e.g. to check a
+    /// solution's residual.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] if the slice lengths are not `n * nrhs`.
+    pub fn mul(&self, x: &[Real], y: &mut [Real], nrhs: usize) -> Result<()> {
+        check_rhs(self.n, x.len(), nrhs, "x")?;
+        check_rhs(self.n, y.len(), nrhs, "y")?;
+        y.fill(0.0);
+        for i in 0..self.n {
+            let j0 = i.saturating_sub(self.kl);
+            let j1 = (i + self.ku).min(self.n - 1);
+            for j in j0..=j1 {
+                let a = self.ab[self.slot(i, j)];
+                for c in 0..nrhs {
+                    y[i * nrhs + c] += a * x[j * nrhs + c];
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// LU factorisation with partial pivoting, `P A = L U` (LAPACK `dgbtf2`, unblocked).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the column if a pivot is zero, not finite, or negligible against
+    /// its column (see [`SINGULAR_PIVOT_TOL`]): the matrix is singular to working precision.
+    pub fn factor(self) -> Result<BandLu> {
+        let mut ab = self.ab;
+        let mut ipiv = vec![0usize; self.n];
+        let (n, kl, ku, ldab) = (self.n, self.kl, self.ku, self.ldab);
+        // Constant bandwidths let the compiler unroll the short inner loops of the common cases.
+        match (kl, ku) {
+            (1, 1) => factor_kernel(&mut ab, &mut ipiv, n, 1, 1, ldab),
+            (2, 2) => factor_kernel(&mut ab, &mut ipiv, n, 2, 2, ldab),
+            (3, 3) => factor_kernel(&mut ab, &mut ipiv, n, 3, 3, ldab),
+            _ => factor_kernel(&mut ab, &mut ipiv, n, kl, ku, ldab),
+        }?;
+        Ok(BandLu {
+            n,
+            kl,
+            ku,
+            ldab,
+            ab,
+            ipiv,
+        })
+    }
+}
+
+/// The factors `P A = L U` of a [`BandMatrix`], ready to solve any number of right-hand sides.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandLu {
+    n: usize,
+    kl: usize,
+    ku: usize,
+    ldab: usize,
+    /// `U` in slots `0..=kl+ku` (diagonal at `kl + ku`), the multipliers of `L` below it.
+    ab: Vec<Real>,
+    /// Row `j` was interchanged with row `ipiv[j] >= j` at step `j`.
+    ipiv: Vec<usize>,
+}
+
+impl BandLu {
+    /// Number of unknowns.
+    pub fn size(&self) -> usize {
+        self.n
+    }
+
+    /// Solves `A X = B` in place for `nrhs` right-hand sides stored row-major (`b` is `n x nrhs`, so
+    /// row `i` holds equation `i` of every system), like LAPACK `dgbtrs`. All right-hand sides share
+    /// the one factorisation and are processed together, row by row.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] if `b.len() != n * nrhs`.
+    pub fn solve(&self, b: &mut [Real], nrhs: usize) -> Result<()> {
+        check_rhs(self.n, b.len(), nrhs, "b")?;
+        if nrhs == 0 {
+            return Ok(());
+        }
+        let (n, kl, ku, ldab) = (self.n, self.kl, self.ku, self.ldab);
+        let (ab, ipiv) = (&self.ab[..], &self.ipiv[..]);
+        match (kl, ku, nrhs) {
+            (2, 2, 6) => solve_kernel(ab, ipiv, b, n, 2, 2, ldab, 6),
+            (2, 2, 1) => solve_kernel(ab, ipiv, b, n, 2, 2, ldab, 1),
+            (1, 1, 6) => solve_kernel(ab, ipiv, b, n, 1, 1, ldab, 6),
+            (3, 3, 6) => solve_kernel(ab, ipiv, b, n, 3, 3, ldab, 6),
+            (2, 2, _) => solve_kernel(ab, ipiv, b, n, 2, 2, ldab, nrhs),
+            (1, 1, _) => solve_kernel(ab, ipiv, b, n, 1, 1, ldab, nrhs),
+            (3, 3, _) => solve_kernel(ab, ipiv, b, n, 3, 3, ldab, nrhs),
+            _ => solve_kernel(ab, ipiv, b, n, kl, ku, ldab, nrhs),
+        }
+        Ok(())
+    }
+}
+
+fn check_rhs(n: usize, len: usize, nrhs: usize, name: &str) -> Result<()> {
+    if n.checked_mul(nrhs) != Some(len) {
+        return Err(Error::invalid(
+            name,
+            format!("has {len} values, expected {n} rows x {nrhs} right-hand sides"),
+        ));
+    }
+    Ok(())
+}
+
+/// Largest magnitude in column `j` of the band (all of its slots).
+#[inline(always)]
+fn column_max(ab: &[Real], j: usize, ldab: usize) -> Real {
+    ab[j * ldab..(j + 1) * ldab]
+        .iter()
+        .fold(0.0, |m: Real, v| m.max(v.abs()))
+}
+
+/// `dgbtf2`: right-looking elimination, one column at a time.
+#[inline(always)]
+fn factor_kernel(
+    ab: &mut [Real],
+    ipiv: &mut [usize],
+    n: usize,
+    kl: usize,
+    ku: usize,
+    ldab: usize,
+) -> Result<()> {
+    let kv = kl + ku;
+    // The singularity test compares a pivot with its column as given. Step j changes columns up to
+    // j + kv only, so column j + kv is still original when step j starts: record its size then, in a
+    // ring of kv + 1 entries (the fill slots are still zero and do not disturb the maximum).
+    let ring = kv + 1;
+    let mut colmax = vec![0.0; ring];
+    for j in 0..kv.min(n) {
+        colmax[j % ring] = column_max(ab, j, ldab);
+    }
+    // Last column touched so far by a pivot row (LAPACK's JU).
+    let mut ju = 0usize;
+    for j in 0..n {
+        if j + kv < n {
+            colmax[(j + kv) % ring] = column_max(ab, j + kv, ldab);
+        }
+        let col = j * ldab;
+        let km = kl.min(n - 1 - j);
+        // Pivot: the largest magnitude on or below the diagonal.
+        let mut p = 0;
+        let mut best = ab[col + kv].abs();
+        for i in 1..=km {
+            let v = ab[col + kv + i].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        ipiv[j] = j + p;
+        let pivot = ab[col + kv + p];
+        let scale = colmax[j % ring];
+        if !(pivot.is_finite() && pivot.abs() > SINGULAR_PIVOT_TOL * scale) {
+            return Err(singular(j, pivot, scale));
+        }
+        ju = ju.max((j + ku + p).min(n - 1));
+        if p != 0 {
+            // Interchange rows j and j + p in columns j..=ju; along a row the slot moves by ldab - 1.
+            let stride = ldab - 1;
+            let mut s = col + kv;
+            for _ in j..=ju {
+                ab.swap(s, s + p);
+                s += stride;
+            }
+        }
+        let inv = 1.0 / pivot;
+        for i in 1..=km {
+            ab[col + kv + i] *= inv;
+        }
+        // Rank-1 update of the trailing km x (ju - j) block; row j of column c sits at slot kv - (c - j).
+        if km > 0 {
+            let (head, tail) = ab.split_at_mut(col + ldab);
+            let l = &head[col + kv + 1..col + kv + 1 + km];
+            for c in (j + 1)..=ju {
+                let off = (c - j - 1) * ldab;
+                let top = kv - (c - j);
+                let u = tail[off + top];
+                if u != 0.0 {
+                    let dst = &mut tail[off + top + 1..off + top + 1 + km];
+                    for (d, li) in dst.iter_mut().zip(l) {
+                        *d -= li * u;
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `dgbtrs` for row-major right-hand sides: apply `P` and `L` forward, then `U` backward.
+#[inline(always)]
+fn solve_kernel(
+    ab: &[Real],
+    ipiv: &[usize],
+    b: &mut [Real],
+    n: usize,
+    kl: usize,
+    ku: usize,
+    ldab: usize,
+    nrhs: usize,
+) {
+    let kv = kl + ku;
+    if kl > 0 {
+        for j in 0..n - 1 {
+            let km = kl.min(n - 1 - j);
+            let p = ipiv[j];
+            if p != j {
+                for c in 0..nrhs {
+                    b.swap(j * nrhs + c, p * nrhs + c);
+                }
+            }
+            let col = j * ldab + kv;
+            let (head, tail) = b.split_at_mut((j + 1) * nrhs);
+            let x = &head[j * nrhs..];
+            for i in 1..=km {
+                let l = ab[col + i];
+                let row = &mut tail[(i - 1) * nrhs..i * nrhs];
+                for (r, xc) in row.iter_mut().zip(x) {
+                    *r -= l * xc;
+                }
+            }
+        }
+    }
+    // Back substitution by rows: row j of U has its diagonal at slot kv of column j and U(j, j + d) at
+    // slot kv - d of column j + d.
+    let stride = ldab - 1;
+    for j in (0..n).rev() {
+        let width = kv.min(n - 1 - j);
+        let (head, tail) = b.split_at_mut((j + 1) * nrhs);
+        let row = &mut head[j * nrhs..];
+        let mut s = j * ldab + kv;
+        for d in 1..=width {
+            s += stride;
+            let u = ab[s];
+            let x = &tail[(d - 1) * nrhs..d * nrhs];
+            for (r, xc) in row.iter_mut().zip(x) {
+                *r -= u * xc;
+            }
+        }
+        let inv = 1.0 / ab[j * ldab + kv];
+        for r in row.iter_mut() {
+            *r *= inv;
+        }
+    }
+}
+
+/// Widest band the streaming solver [`solve_by_rows`] handles: `kl + ku + 1 <= STREAM_WIDTH`.
+pub const STREAM_WIDTH: usize = 8;
+
+/// Solves `A X = B` for an `n x n` band matrix with `KL` sub- and `KU` super-diagonals that is handed
+/// over row by row, without ever storing `A`: LAPACK `dgbsv` (partial pivoting, the same pivots as
+/// `dgbtrf`) reorganised as a stream.
+///
+/// At step `j` the at most `KL + 1` rows that can hold the pivot of column `j` sit in a small dense
+/// window; the pivot row is eliminated from the others (right-hand sides included, so the forward
+/// substitution happens on the fly), then leaves the window as row `j` of `U` (`KL + KU`
+/// super-diagonals, the room for fill-in; stored divided by its pivot) and the next row of `A` enters.
+/// Back substitution runs at the end. Memory is at most `n (KL + KU)` values for `U` besides `b`
+/// (`n KU` where no interchange happens), and each row of `A` is produced exactly once, in order, by
+/// `row`: the B-spline fit computes its collocation rows inside this loop.
+///
+/// `row` produces the rows (see [`BandRows`]; any `FnMut(usize, &mut [Real; STREAM_WIDTH]) -> usize`
+/// closure is one).
+/// `b` holds `nrhs` right-hand sides row-major (`n x nrhs`), or receives them from
+/// [`BandRows::rhs`], and is overwritten with the solution. With `nrhs = 0` there is nothing to solve
+/// and `row` is not called.
+///
+/// # Errors
+/// [`Error::InvalidInput`] if `b.len() != n * nrhs`, `n = 0`, a row has a non-zero outside the band,
+/// a pivot is zero, not finite or negligible against its column (see [`SINGULAR_PIVOT_TOL`]), or the
+/// solution is not finite (a non-finite right-hand side always leads there).
+pub fn solve_by_rows<const KL: usize, const KU: usize>(
+    n: usize,
+    b: &mut [Real],
+    nrhs: usize,
+    rows: impl BandRows,
+) -> Result<()> {
+    solve_by_rows_in::<KL, KU>(&mut BandWorkspace::default(), n, b, nrhs, rows)
+}
+
+/// [`solve_by_rows`] with the storage for `U` taken from (and left in) `ws`, so that repeated solves
+/// of similar size neither allocate nor touch fresh memory (page faults cost more than the arithmetic
+/// on large systems).
+///
+/// # Errors
+/// As [`solve_by_rows`].
+pub fn solve_by_rows_in<const KL: usize, const KU: usize>(
+    ws: &mut BandWorkspace,
+    n: usize,
+    b: &mut [Real],
+    nrhs: usize,
+    rows: impl BandRows,
+) -> Result<()> {
+    const {
+        assert!(
+            KL + KU < STREAM_WIDTH,
+            "band too wide for the streaming solver"
+        )
+    };
+    if n == 0 {
+        return Err(Error::invalid("band matrix", "size must be at least 1"));
+    }
+    check_rhs(n, b.len(), nrhs, "b")?;
+    if nrhs == 0 {
+        return Ok(());
+    }
+    // n <= b.len() now, so the sizes below cannot overflow.
+    ws.reserve(n, KL + KU);
+    // A fixed number of right-hand sides keeps their rows in registers.
+    match nrhs {
+        1 => stream_kernel::<KL, KU, _>(ws, n, rows, RegRhs::<1>::new(b)),
+        2 => stream_kernel::<KL, KU, _>(ws, n, rows, RegRhs::<2>::new(b)),
+        3 => stream_kernel::<KL, KU, _>(ws, n, rows, RegRhs::<3>::new(b)),
+        4 => stream_kernel::<KL, KU, _>(ws, n, rows, RegRhs::<4>::new(b)),
+        6 => stream_kernel::<KL, KU, _>(ws, n, rows, RegRhs::<6>::new(b)),
+        _ => stream_kernel::<KL, KU, _>(ws, n, rows, MemRhs { b, dim: nrhs }),
+    }
+}
+
+/// Storage for the upper factor `U` of [`solve_by_rows_in`], reusable between solves.
+#[derive(Debug, Clone, Default)]
+pub struct BandWorkspace {
+    /// Compact rows of `U`, written at a cursor (see `stream_kernel`).
+    u: Vec<Real>,
+    /// Number of stored super-diagonals of each row of `U`.
+    widths: Vec<u8>,
+}
+
+impl BandWorkspace {
+    /// Room for `n` rows of up to `rw` values (plus slack for fixed-size writes). Fresh storage comes zeroed from the allocator (its pages
+    /// untouched until written); existing storage is reused as is, since every value read is
+    /// written first.
+    fn reserve(&mut self, n: usize, rw: usize) {
+        let need = n * rw + STREAM_WIDTH;
+        if self.u.len() < need {
+            self.u = vec![0.0; need];
+        }
+        if self.widths.len() < n {
+            self.widths = vec![0; n];
+        }
+    }
+}
+
+/// The rows of a band matrix, produced in order for [`solve_by_rows`].
+pub trait BandRows {
+    /// Writes the non-zeros of row `i` into `buf` (zeroed beforehand), `buf[e] = A(i, f + e)`, and
+    /// returns the first column `f`; the entries must lie inside the band (`i - KL <= f + e <= i + KU`).
+    /// Called once per row, for `i = 0, 1, ..., n - 1` in that order.
+    fn row(&mut self, i: usize, buf: &mut [Real; STREAM_WIDTH]) -> usize;
+
+    /// True if [`rhs`](Self::rhs) produces the right-hand sides; then `b` need not be filled by the
+    /// caller. Default: false, `b` holds them on entry.
+    #[inline(always)]
+    fn provides_rhs(&self) -> bool {
+        false
+    }
+
+    /// Writes right-hand side row `i` (`nrhs` values) into `out`, called right after
+    /// [`row`](Self::row) `i` when [`provides_rhs`](Self::provides_rhs) is true: producing the rows
+    /// there saves a separate pass over `b`.
+    #[inline(always)]
+    fn rhs(&mut self, i: usize, out: &mut [Real]) {
+        let _ = (i, out);
+    }
+}
+
+impl<F: FnMut(usize, &mut [Real; STREAM_WIDTH]) -> usize> BandRows for F {
+    #[inline(always)]
+    fn row(&mut self, i: usize, buf: &mut [Real; STREAM_WIDTH]) -> usize {
+        self(i, buf)
+    }
+}
+
+/// The window of [`solve_by_rows`]: position `i` holds columns `j..j + KL + KU + 1` of a candidate row.
+type Window = [[Real; STREAM_WIDTH]; STREAM_WIDTH];
+
+/// The right-hand sides of [`stream_kernel`]: the rows in the elimination window, and the back
+/// substitution. Window positions match the matrix window (`0..=KL`, position 0 the pivot row).
+trait RhsWindow {
+    /// Lets `rows` write right-hand side `q` into window position `pos`.
+    fn load(&mut self, rows: &mut impl BandRows, pos: usize, q: usize);
+    /// Interchanges window positions 0 and `p` (step `j`, `p <= kl`).
+    fn swap(&mut self, j: usize, p: usize, kl: usize);
+    /// Position `i` -= `f` times position 0 (step `j`).
+    fn axpy(&mut self, j: usize, i: usize, f: Real);
+    /// Position 0 is final: store it, times `scale` (the pivot's reciprocal), as row `j` and slide the
+    /// `kl + 1` window rows by one.
+    fn retire(&mut self, j: usize, kl: usize, scale: Real);
+    /// Back substitution with the compact rows of the unit upper factor (at most `kv`
+    /// super-diagonals, stored up to `upos`); returns whether the solution is finite.
+    fn back_substitute(&mut self, u: &[Real], widths: &[u8], upos: usize, kv: usize) -> bool;
+}
+
+/// Right-hand sides kept in `b` itself (any number of them).
+struct MemRhs<'a> {
+    b: &'a mut [Real],
+    dim: usize,
+}
+
+impl RhsWindow for MemRhs<'_> {
+    #[inline(always)]
+    fn load(&mut self, rows: &mut impl BandRows, _pos: usize, q: usize) {
+        let d = self.dim;
+        if rows.provides_rhs() {
+            rows.rhs(q, &mut self.b[q * d..(q + 1) * d]);
+        }
+    }
+
+    #[inline(always)]
+    fn swap(&mut self, j: usize, p: usize, _kl: usize) {
+        let d = self.dim;
+        let (head, tail) = self.b.split_at_mut((j + p) * d);
+        head[j * d..(j + 1) * d].swap_with_slice(&mut tail[..d]);
+    }
+
+    #[inline(always)]
+    fn axpy(&mut self, j: usize, i: usize, f: Real) {
+        let d = self.dim;
+        let (head, tail) = self.b.split_at_mut((j + 1) * d);
+        let (src, dst) = (&head[j * d..], &mut tail[(i - 1) * d..i * d]);
+        for (x, s) in dst.iter_mut().zip(src) {
+            *x -= f * s;
+        }
+    }
+
+    #[inline(always)]
+    fn retire(&mut self, j: usize, _kl: usize, scale: Real) {
+        let d = self.dim;
+        for x in self.b[j * d..(j + 1) * d].iter_mut() {
+            *x *= scale;
+        }
+    }
+
+    #[inline(always)]
+    fn back_substitute(&mut self, u: &[Real], widths: &[u8], mut upos: usize, _kv: usize) -> bool {
+        let d = self.dim;
+        let n = widths.len();
+        let mut finite = true;
+        for j in (0..n).rev() {
+            let width = usize::from(widths[j]);
+            upos -= width;
+            let ur = &u[upos..upos + width];
+            let (head, tail) = self.b.split_at_mut((j + 1) * d);
+            let xj = &mut head[j * d..];
+            for e in 1..=width {
+                for (x, s) in xj.iter_mut().zip(&tail[(e - 1) * d..e * d]) {
+                    *x -= ur[e - 1] * s;
+                }
+            }
+            for x in xj.iter_mut() {
+                finite &= x.is_finite();
+            }
+        }
+        finite
+    }
+}
+
+/// `D` right-hand sides per row, the window's rows carried in local arrays with constant indices (so
+/// in registers): each row of `b` is written once by the elimination and once by the back
+/// substitution, and never reloaded in between.
+struct RegRhs<'a, const D: usize> {
+    b: &'a mut [Real],
+    win: [[Real; D]; STREAM_WIDTH],
+}
+
+impl<'a, const D: usize> RegRhs<'a, D> {
+    fn new(b: &'a mut [Real]) -> Self {
+        RegRhs {
+            b,
+            win: [[0.0; D]; STREAM_WIDTH],
+        }
+    }
+}
+
+impl<const D: usize> RhsWindow for RegRhs<'_, D> {
+    #[inline(always)]
+    fn load(&mut self, rows: &mut impl BandRows, pos: usize, q: usize) {
+        if rows.provides_rhs() {
+            rows.rhs(q, &mut self.win[pos]);
+        } else {
+            self.win[pos].copy_from_slice(&self.b[q * D..(q + 1) * D]);
+        }
+    }
+
+    #[inline(always)]
+    fn swap(&mut self, _j: usize, p: usize, kl: usize) {
+        for i in 1..=kl {
+            if i == p {
+                (self.win[0], self.win[i]) = (self.win[i], self.win[0]);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn axpy(&mut self, _j: usize, i: usize, f: Real) {
+        let top = self.win[0];
+        for c in 0..D {
+            self.win[i][c] -= f * top[c];
+        }
+    }
+
+    #[inline(always)]
+    fn retire(&mut self, j: usize, kl: usize, scale: Real) {
+        for c in 0..D {
+            self.win[0][c] *= scale;
+        }
+        self.b[j * D..(j + 1) * D].copy_from_slice(&self.win[0]);
+        for i in 0..kl {
+            self.win[i] = self.win[i + 1];
+        }
+        self.win[kl] = [0.0; D];
+    }
+
+    #[inline(always)]
+    fn back_substitute(&mut self, u: &[Real], widths: &[u8], mut upos: usize, kv: usize) -> bool {
+        let n = widths.len();
+        // Per lane, so that the test vectorises (floating-point sums are not reassociated).
+        let mut probe = [0.0; D];
+        // xs[e - 1] = x_{j+e}: the rows just solved, carried instead of reloaded.
+        let mut xs = [[0.0; D]; STREAM_WIDTH];
+        for j in (0..n).rev() {
+            let width = usize::from(widths[j]);
+            upos -= width;
+            let ur = &u[upos..upos + width];
+            let mut acc = [0.0; D];
+            acc.copy_from_slice(&self.b[j * D..(j + 1) * D]);
+            for e in 1..=kv {
+                if e <= width {
+                    for c in 0..D {
+                        acc[c] -= ur[e - 1] * xs[e - 1][c];
+                    }
+                }
+            }
+            for c in 0..D {
+                // x * 0 is zero for finite x and NaN otherwise: a branch-free, vectorisable test.
+                probe[c] += acc[c] * 0.0;
+            }
+            self.b[j * D..(j + 1) * D].copy_from_slice(&acc);
+            for e in (1..kv).rev() {
+                xs[e] = xs[e - 1];
+            }
+            xs[0] = acc;
+        }
+        probe.iter().all(|&p| p == 0.0)
+    }
+}
+
+#[inline(always)]
+fn stream_kernel<const KL: usize, const KU: usize, R: RhsWindow>(
+    ws: &mut BandWorkspace,
+    n: usize,
+    mut rows: impl BandRows,
+    mut rhs: R,
+) -> Result<()> {
+    const SW: usize = STREAM_WIDTH;
+    let kv = KL + KU;
+    let rw = kv + 1;
+    // Row j of the unit upper factor D^-1 U (each pivot row divided by its pivot, like its right-hand
+    // side) is stored as [U(j, j + 1), ..., U(j, j + w_j)] / U(j, j), w_j <= kv its last non-zero:
+    // without row interchanges U keeps only KU super-diagonals, so the room for fill-in costs memory
+    // only where pivoting happened. Rows are written at a cursor, kv values at a time (the next row
+    // overwrites the unused tail).
+    let u = &mut ws.u[..n * kv + SW];
+    let widths = &mut ws.widths[..n];
+    let mut upos = 0usize;
+    // The window: position i holds columns j..j + rw of row j + i (after the interchanges so far).
+    // Every index below is a compile-time constant, so the window lives in registers; it slides by one
+    // column per step.
+    let mut w: Window = [[0.0; SW]; SW];
+    // Largest magnitude of A seen in each window column: a column's rows have all entered by the time
+    // it is eliminated, so cmax[0] is then the size of the column as given.
+    let mut cmax = [0.0; SW];
+
+    for q in 0..=KL {
+        if q < n {
+            load_row::<KL, KU>(&mut rows, n, q, 0, &mut w[q], &mut cmax)?;
+            rhs.load(&mut rows, q, q);
+        }
+    }
+    for j in 0..n {
+        let km = KL.min(n - 1 - j);
+        let mut p = 0;
+        let mut best = w[0][0].abs();
+        for i in 1..=KL {
+            let v = w[i][0].abs();
+            if i <= km && v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if p != 0 {
+            for i in 1..=KL {
+                if i == p {
+                    (w[0], w[i]) = (w[i], w[0]);
+                }
+            }
+            rhs.swap(j, p, KL);
+        }
+        let pivot = w[0][0];
+        if !(pivot.is_finite() && pivot.abs() > SINGULAR_PIVOT_TOL * cmax[0]) {
+            return Err(singular(j, pivot, cmax[0]));
+        }
+        let inv = 1.0 / pivot;
+        let top = w[0];
+        for i in 1..=KL {
+            if i <= km {
+                let f = w[i][0] * inv;
+                if f != 0.0 {
+                    for e in 1..rw {
+                        w[i][e] -= f * top[e];
+                    }
+                    rhs.axpy(j, i, f);
+                }
+            }
+        }
+        rhs.retire(j, KL, inv);
+        let mut width = 0;
+        let ur = &mut u[upos..upos + kv];
+        for e in 1..rw {
+            ur[e - 1] = top[e] * inv;
+            if top[e] != 0.0 {
+                width = e;
+            }
+        }
+        widths[j] = width as u8;
+        upos += width;
+        // Slide the window one column to the right.
+        for i in 0..KL {
+            for e in 0..rw - 1 {
+                w[i][e] = w[i + 1][e + 1];
+            }
+            w[i][rw - 1] = 0.0;
+        }
+        w[KL] = [0.0; SW];
+        for e in 0..rw - 1 {
+            cmax[e] = cmax[e + 1];
+        }
+        cmax[rw - 1] = 0.0;
+        let q = j + 1 + KL;
+        if q < n {
+            load_row::<KL, KU>(&mut rows, n, q, j + 1, &mut w[KL], &mut cmax)?;
+            rhs.load(&mut rows, KL, q);
+        }
+    }
+
+    // Back substitution, x_j = b_j / U(j, j) - sum_e (U(j, j + e) / U(j, j)) x_{j+e}, in place.
+    // Whether the solution is finite is collected on the way, so that a caller need not scan it again.
+    if !rhs.back_substitute(u, widths, upos, kv) {
+        return Err(Error::invalid(
+            "band matrix",
+            "the solution is not finite: a right-hand side is not finite, or the system is too \
+             ill-conditioned",
+        ));
+    }
+    Ok(())
+}
+
+/// Loads row `q` of `A` into a (zeroed) window position whose first column is `step`, and records the
+/// magnitudes of its entries.
+#[inline(always)]
+fn load_row<const KL: usize, const KU: usize>(
+    rows: &mut impl BandRows,
+    n: usize,
+    q: usize,
+    step: usize,
+    slot: &mut [Real; STREAM_WIDTH],
+    cmax: &mut [Real; STREAM_WIDTH],
+) -> Result<()> {
+    const SW: usize = STREAM_WIDTH;
+    let rw = KL + KU + 1;
+    let mut buf = [0.0; SW];
+    let f = rows.row(q, &mut buf);
+    // Window columns 0..lim are inside row q's band and the matrix.
+    let lim = (q + KU + 1).min(n) - step;
+    if f + KL < q || f < step || f - step >= lim {
+        return Err(outside_band(q, f));
+    }
+    let o = f - step;
+    if let Some(e) = (lim - o..SW).find(|&e| buf[e] != 0.0) {
+        return Err(outside_band(q, f + e));
+    }
+    // Constant indices into the window (so that it can stay in registers); the shift by o reads buf.
+    // Rows that start on the diagonal of the new step (o = 0, every interior collocation row) skip
+    // the shift.
+    if o == 0 {
+        slot[..rw].copy_from_slice(&buf[..rw]);
+    } else {
+        for c in 0..rw {
+            slot[c] = if c >= o { buf[(c - o) & (SW - 1)] } else { 0.0 };
+        }
+    }
+    for c in 0..rw {
+        // A plain comparison (not f64::max): a NaN entry shows up as a non-finite pivot anyway.
+        let a = slot[c].abs();
+        if a > cmax[c] {
+            cmax[c] = a;
+        }
+    }
+    Ok(())
+}
+
+fn outside_band(i: usize, j: usize) -> Error {
+    Error::invalid(
+        "band matrix",
+        format!("row {i} has an entry in column {j}, outside the declared band"),
+    )
+}
+
+fn singular(j: usize, pivot: Real, scale: Real) -> Error {
+    Error::invalid(
+        "band matrix",
+        format!(
+            "singular to working precision: pivot {pivot:e} in column {j} against a largest column \
+             entry of {scale:e}"
+        ),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic uniform numbers in [-1, 1) (xorshift).
+    fn rng(seed: u64) -> impl FnMut() -> Real {
+        let mut s = seed | 1;
+        move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as Real / (1u64 << 53) as Real * 2.0 - 1.0
+        }
+    }
+
+    /// Dense Gaussian elimination with partial pivoting, row-major `a` (n x n), `b` (n x nrhs).
+    fn dense_solve(mut a: Vec<Real>, mut b: Vec<Real>, n: usize, nrhs: usize) -> Vec<Real> {
+        for j in 0..n {
+            let p = (j..n)
+                .max_by(|&x, &y| a[x * n + j].abs().total_cmp(&a[y * n + j].abs()))
+                .unwrap();
+            for c in 0..n {
+                a.swap(j * n + c, p * n + c);
+            }
+            for c in 0..nrhs {
+                b.swap(j * nrhs + c, p * nrhs + c);
+            }
+            for i in j + 1..n {
+                let f = a[i * n + j] / a[j * n + j];
+                for c in j..n {
+                    a[i * n + c] -= f * a[j * n + c];
+                }
+                for c in 0..nrhs {
+                    b[i * nrhs + c] -= f * b[j * nrhs + c];
+                }
+            }
+        }
+        for j in (0..n).rev() {
+            for c in 0..nrhs {
+                let mut s = b[j * nrhs + c];
+                for k in j + 1..n {
+                    s -= a[j * n + k] * b[k * nrhs + c];
+                }
+                b[j * nrhs + c] = s / a[j * n + j];
+            }
+        }
+        b
+    }
+
+    fn random_band(
+        n: usize,
+        kl: usize,
+        ku: usize,
+        seed: u64,
+        weak_diag: bool,
+    ) -> (BandMatrix, Vec<Real>) {
+        let mut r = rng(seed);
+        let mut m = BandMatrix::zeros(n, kl, ku).unwrap();
+        let mut dense = vec![0.0; n * n];
+        for i in 0..n {
+            for j in i.saturating_sub(kl)..=(i + ku).min(n - 1) {
+                // A weak diagonal forces row interchanges at almost every step.
+                let v = if i == j && weak_diag { 1e-3 * r() } else { r() };
+                m.set(i, j, v).unwrap();
+                dense[i * n + j] = v;
+            }
+        }
+        (m, dense)
+    }
+
+    #[test]
+    fn agrees_with_dense_solve_for_many_shapes() {
+        let mut seed = 7;
+        for &(n, kl, ku) in &[
+            (1, 0, 0),
+            (1, 2, 2),
+            (2, 1, 1),
+            (5, 2, 2),
+            (9, 1, 3),
+            (9, 3, 1),
+            (30, 2, 2),
+            (40, 3, 3),
+            (25, 0, 2),
+            (25, 2, 0),
+            (6, 7, 7),
+        ] {
+            // A weak diagonal forces interchanges; a triangular band with a weak diagonal would be
+            // ill-conditioned by construction, so those shapes only get the strong one.
+            let weak_cases: &[bool] = if kl > 0 && ku > 0 {
+                &[false, true]
+            } else {
+                &[false]
+            };
+            for &weak in weak_cases {
+                seed += 1;
+                let (m, dense) = random_band(n, kl, ku, seed, weak);
+                let nrhs = 1 + (seed as usize % 7);
+                let mut r = rng(seed * 31);
+                let b: Vec<Real> = (0..n * nrhs).map(|_| r()).collect();
+                let reference = dense_solve(dense, b.clone(), n, nrhs);
+                let lu = m.clone().factor().unwrap();
+                let mut x = b.clone();
+                lu.solve(&mut x, nrhs).unwrap();
+                let scale = reference.iter().fold(1.0, |s: Real, v| s.max(v.abs()));
+                for (a, e) in x.iter().zip(&reference) {
+                    assert!(
+                        (a - e).abs() <= 1e-10 * scale,
+                        "n {n} kl {kl} ku {ku} weak {weak}: {a} vs {e}"
+                    );
+                }
+                // The residual is small too.
+                let mut ax = vec![0.0; n * nrhs];
+                m.mul(&x, &mut ax, nrhs).unwrap();
+                for (a, e) in ax.iter().zip(&b) {
+                    assert!((a - e).abs() <= 1e-11 * scale, "residual {a} vs {e}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn pivoting_handles_a_zero_leading_entry() {
+        // [0 1; 1 0] needs an interchange at the first step.
+        let mut m = BandMatrix::zeros(2, 1, 1).unwrap();
+        m.set(0, 1, 1.0).unwrap();
+        m.set(1, 0, 1.0).unwrap();
+        let lu = m.factor().unwrap();
+        let mut b = [3.0, 5.0];
+        lu.solve(&mut b, 1).unwrap();
+        assert_eq!(b, [5.0, 3.0]);
+    }
+
+    #[test]
+    fn singular_systems_are_reported_with_the_column() {
+        // Two equal rows.
+        let mut m = BandMatrix::zeros(3, 1, 1).unwrap();
+        for (i, j, v) in [
+            (0, 0, 1.0),
+            (0, 1, 2.0),
+            (1, 0, 1.0),
+            (1, 1, 2.0),
+            (2, 2, 1.0),
+        ] {
+            m.set(i, j, v).unwrap();
+        }
+        match m.factor() {
+            Err(Error::InvalidInput { what, reason }) => {
+                assert_eq!(what, "band matrix");
+                assert!(
+                    reason.contains("singular") && reason.contains("column 1"),
+                    "{reason}"
+                );
+            }
+            other => panic!("expected a singular-matrix error, got {other:?}"),
+        }
+        // An all-zero matrix fails at column 0, a NaN entry too.
+        let m = BandMatrix::zeros(4, 2, 2).unwrap();
+        assert!(matches!(m.factor(), Err(Error::InvalidInput { .. })));
+        let mut m = BandMatrix::zeros(2, 1, 1).unwrap();
+        m.set(0, 0, Real::NAN).unwrap();
+        m.set(1, 1, 1.0).unwrap();
+        assert!(m.factor().is_err());
+        // Numerically singular: the second row is the first times 3 up to one rounding.
+        let mut m = BandMatrix::zeros(2, 1, 1).unwrap();
+        for (i, j, v) in [(0, 0, 1.0), (0, 1, 3.0), (1, 0, 3.0), (1, 1, 9.0 + 1e-15)] {
+            m.set(i, j, v).unwrap();
+        }
+        assert!(m.factor().is_err());
+    }
+
+    #[test]
+    fn bad_shapes_are_errors_not_panics() {
+        assert!(BandMatrix::zeros(0, 1, 1).is_err());
+        assert!(BandMatrix::zeros(usize::MAX / 2, 2, 2).is_err());
+        let mut m = BandMatrix::zeros(4, 1, 1).unwrap();
+        assert!(m.set(0, 2, 1.0).is_err());
+        assert!(m.set(3, 1, 1.0).is_err());
+        assert!(m.set(4, 4, 1.0).is_err());
+        assert!(m.set_row(1, 0, &[1.0, 2.0, 3.0]).is_ok());
+        assert!(m.set_row(1, 0, &[1.0, 2.0, 3.0, 4.0]).is_err());
+        assert_eq!(m.get(1, 2), 3.0);
+        assert_eq!(m.get(0, 3), 0.0);
+        for i in 0..4 {
+            m.set(i, i, 4.0).unwrap();
+        }
+        let lu = m.factor().unwrap();
+        let mut b = [0.0; 7];
+        assert!(lu.solve(&mut b, 2).is_err());
+        assert!(lu.solve(&mut [], 0).is_ok());
+    }
+
+    /// Streams the rows of `m` into [`solve_by_rows`].
+    fn stream<const KL: usize, const KU: usize>(
+        m: &BandMatrix,
+        b: &mut [Real],
+        nrhs: usize,
+    ) -> Result<()> {
+        let n = m.size();
+        solve_by_rows::<KL, KU>(n, b, nrhs, |i: usize, buf: &mut [Real; STREAM_WIDTH]| {
+            let f = i.saturating_sub(KL);
+            for j in f..=(i + KU).min(n - 1) {
+                buf[j - f] = m.get(i, j);
+            }
+            f
+        })
+    }
+
+    fn check_stream<const KL: usize, const KU: usize>(n: usize, seed: u64, nrhs: usize) {
+        for weak in [false, true] {
+            let weak = weak && KL > 0 && KU > 0;
+            let (m, dense) = random_band(n, KL, KU, seed, weak);
+            let mut r = rng(seed * 17);
+            let b: Vec<Real> = (0..n * nrhs).map(|_| r()).collect();
+            let reference = dense_solve(dense, b.clone(), n, nrhs);
+            let mut x = b.clone();
+            stream::<KL, KU>(&m, &mut x, nrhs).unwrap();
+            // The same pivots as the stored factorisation: agreement to rounding.
+            let mut y = b.clone();
+            m.clone().factor().unwrap().solve(&mut y, nrhs).unwrap();
+            let scale = reference.iter().fold(1.0, |s: Real, v| s.max(v.abs()));
+            for ((a, e), f) in x.iter().zip(&reference).zip(&y) {
+                assert!(
+                    (a - e).abs() <= 1e-10 * scale,
+                    "KL {KL} KU {KU} n {n}: {a} vs {e}"
+                );
+                assert!(
+                    (a - f).abs() <= 1e-13 * scale,
+                    "KL {KL} KU {KU} n {n}: {a} vs LU {f}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn streaming_solver_agrees_with_dense_and_stored_lu() {
+        for (seed, &n) in [1usize, 2, 3, 7, 30, 64].iter().enumerate() {
+            let seed = seed as u64 + 100;
+            for nrhs in [1, 2, 3, 4, 6, 9] {
+                check_stream::<2, 2>(n, seed, nrhs);
+                check_stream::<1, 1>(n, seed + 1, nrhs);
+                check_stream::<3, 3>(n, seed + 2, nrhs);
+                check_stream::<1, 3>(n, seed + 3, nrhs);
+                check_stream::<3, 1>(n, seed + 4, nrhs);
+                check_stream::<0, 2>(n, seed + 5, nrhs);
+                check_stream::<2, 0>(n, seed + 6, nrhs);
+            }
+        }
+    }
+
+    #[test]
+    fn a_workspace_serves_solves_of_any_size() {
+        let mut ws = BandWorkspace::default();
+        for (k, &n) in [40usize, 5, 90, 1, 17].iter().enumerate() {
+            let (m, dense) = random_band(n, 2, 2, 300 + k as u64, true);
+            let nrhs = 1 + k % 3;
+            let mut r = rng(77 + k as u64);
+            let b: Vec<Real> = (0..n * nrhs).map(|_| r()).collect();
+            let reference = dense_solve(dense, b.clone(), n, nrhs);
+            let mut x = b.clone();
+            solve_by_rows_in::<2, 2>(
+                &mut ws,
+                n,
+                &mut x,
+                nrhs,
+                |i: usize, buf: &mut [Real; STREAM_WIDTH]| {
+                    let f = i.saturating_sub(2);
+                    for j in f..=(i + 2).min(n - 1) {
+                        buf[j - f] = m.get(i, j);
+                    }
+                    f
+                },
+            )
+            .unwrap();
+            let scale = reference.iter().fold(1.0, |s: Real, v| s.max(v.abs()));
+            for (a, e) in x.iter().zip(&reference) {
+                assert!((a - e).abs() <= 1e-10 * scale, "n {n}: {a} vs {e}");
+            }
+        }
+    }
+
+    #[test]
+    fn streaming_solver_reports_bad_rows_and_singular_systems() {
+        let mut b = vec![1.0; 4];
+        // An entry right of the band (row 0, column 3 with KU = 2).
+        let r = solve_by_rows::<1, 2>(4, &mut b, 1, |i: usize, buf: &mut [Real; STREAM_WIDTH]| {
+            buf[0] = 1.0;
+            if i == 0 {
+                buf[3] = 1.0;
+            }
+            i
+        });
+        assert!(
+            matches!(r, Err(Error::InvalidInput { ref reason, .. }) if reason.contains("outside"))
+        );
+        // A first column left of the band.
+        let r = solve_by_rows::<1, 1>(4, &mut b, 1, |i: usize, buf: &mut [Real; STREAM_WIDTH]| {
+            buf[0] = 1.0;
+            i.saturating_sub(2)
+        });
+        assert!(r.is_err());
+        // Two equal rows.
+        let r = solve_by_rows::<1, 1>(4, &mut b, 1, |i: usize, buf: &mut [Real; STREAM_WIDTH]| {
+            buf[0] = 1.0;
+            buf[1] = 1.0;
+            if i == 3 { 2 } else { i.min(2) }
+        });
+        assert!(
+            matches!(r, Err(Error::InvalidInput { ref reason, .. }) if reason.contains("singular"))
+        );
+        assert!(
+            solve_by_rows::<1, 1>(0, &mut [], 1, |_: usize, _: &mut [Real; STREAM_WIDTH]| 0)
+                .is_err()
+        );
+        assert!(
+            solve_by_rows::<1, 1>(4, &mut b, 3, |i: usize, buf: &mut [Real; STREAM_WIDTH]| {
+                buf[0] = 1.0;
+                i
+            })
+            .is_err()
+        );
+    }
+}

@@ -1,0 +1,816 @@
+//! Interpolating B-splines of odd degree with end-derivative conditions (the paper's Eq. 23).
+//!
+//! For nodes `(t_i, y_i)`, `i = 0..=n`, and odd degree `k` (3, 5 or 7; the paper uses 5), the spline
+//! `s(t) = sum_j c_j B_{j,k}(t)` lives on the clamped knot vector
+//!
+//! ```text
+//! t_0 (k + 1 times), t_1, ..., t_{n-1}, t_n (k + 1 times)
+//! ```
+//!
+//! with `n + k` control points `c_j` (the paper's "knot multiplicity 6 at both ends, n + 5 control
+//! points"). The `n + k` coefficients solve `n + 1` interpolation conditions `s(t_i) = y_i` plus
+//! `k - 1` end conditions on the derivatives of orders `1..=(k-1)/2` at both ends (velocity and
+//! acceleration for `k = 5`). This is the spline `scipy.interpolate.make_interp_spline(t, y, k,
+//! bc_type=([(1, v0), (2, a0)], [(1, vn), (2, an)]))` builds; `tests/interp.rs` checks knots,
+//! coefficients, values and derivatives against it.
+//!
+//! Fitting computes the collocation rows from basis values and derivatives (Cox-de Boor recursion,
+//! de Boor, *A Practical Guide to Splines*, 2001, ch. IX-X) one at a time, inside a banded LU
+//! factorisation with partial pivoting that streams them ([`super::banded::solve_by_rows`]: LAPACK
+//! `dgbsv`'s pivots, the matrix never stored) and eliminates the right-hand sides of every channel
+//! with the one factorisation: `O(n)` time and memory, one allocation per buffer (none with
+//! [`BSpline::refit`]). Evaluation recomputes the `k + 1` basis functions that are non-zero at `t`
+//! (and their derivatives) and combines the control points of all channels with them, without
+//! allocating.
+//!
+//! The reciprocal knot gaps `1 / (t_{i+p} - t_i)` of the recursion are computed a block of knots at a
+//! time in the sequential paths (the fit, [`BSpline::eval_sorted`]): `k` divisions per knot instead of
+//! `k (k + 1) / 2` per evaluation.
+//!
+//! The collocation matrix has only `(k-1)/2` sub- and super-diagonals, not `k`: at an interior node
+//! `t_i = t_{i+k}` (a simple knot) the basis function `B_{i+k}` starting there is exactly zero, and the
+//! end rows only involve the first (last) `d + 1` basis functions.
+
+use super::banded::{BandRows, BandWorkspace, STREAM_WIDTH, solve_by_rows_in};
+use super::{
+    Interpolant, check_block, check_dim, check_out, check_shape, check_times, segment, segment_from,
+};
+use crate::error::{Error, Result};
+use crate::math::Real;
+
+/// Highest supported degree.
+pub const MAX_DEGREE: usize = 7;
+/// The paper's degree: quintic (Eq. 23).
+pub const DEFAULT_DEGREE: usize = 5;
+
+/// Room for the `k + 1 <= 8` basis functions of one span.
+const W: usize = MAX_DEGREE + 1;
+/// Knots per block of reciprocal gaps in the sequential paths (fit, sorted evaluation): large enough
+/// to amortise the refill, small enough to stay in L1 (8 x 256 x 8 B = 16 KiB).
+const GAP_BLOCK: usize = 256;
+
+/// The supported degrees; an enum so that dispatching to the degree-specialised kernels is exhaustive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Degree {
+    Cubic,
+    Quintic,
+    Septic,
+}
+
+impl Degree {
+    fn from_usize(k: usize) -> Result<Degree> {
+        match k {
+            3 => Ok(Degree::Cubic),
+            5 => Ok(Degree::Quintic),
+            7 => Ok(Degree::Septic),
+            _ => Err(Error::invalid(
+                "degree",
+                format!("must be 3, 5 or 7 (odd, at most {MAX_DEGREE}), got {k}"),
+            )),
+        }
+    }
+
+    fn get(self) -> usize {
+        match self {
+            Degree::Cubic => 3,
+            Degree::Quintic => 5,
+            Degree::Septic => 7,
+        }
+    }
+}
+
+/// Calls `$body` with the const generic `$K` bound to the spline's degree.
+macro_rules! with_degree {
+    ($deg:expr, $K:ident => $body:expr) => {
+        match $deg {
+            Degree::Cubic => {
+                const $K: usize = 3;
+                $body
+            }
+            Degree::Quintic => {
+                const $K: usize = 5;
+                $body
+            }
+            Degree::Septic => {
+                const $K: usize = 7;
+                $body
+            }
+        }
+    };
+}
+
+/// An interpolating B-spline of odd degree `k` in `dim` channels (Eq. 23).
+///
+/// ```
+/// use burnish::interp::BSpline;
+/// // Two channels through four nodes, cubic, with end velocities (1, 0) and (0, -1).
+/// let t = [0.0, 0.5, 1.5, 2.0];
+/// let y = [0.0, 1.0, 0.4, 1.2, 1.0, 1.1, 1.2, 0.9];
+/// let s = BSpline::interpolate(&t, &y, 2, 3, &[1.0, 0.0], &[0.0, -1.0])?;
+/// assert_eq!(s.control_points(), 3 + 3);
+/// let mut qd = [0.0; 2];
+/// s.eval(2.0, 1, &mut qd);
+/// assert!((qd[0] - 0.0).abs() < 1e-12 && (qd[1] + 1.0).abs() < 1e-12);
+/// # Ok::<(), burnish::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct BSpline {
+    knots: Vec<Real>,
+    /// `n_ctrl x dim`, row-major.
+    coefs: Vec<Real>,
+    degree: Degree,
+    dim: usize,
+}
+
+impl BSpline {
+    /// Fits the interpolating spline of degree `degree` through the nodes `(t[i], y[i*dim..][..dim])`
+    /// with derivatives of orders `1..=(degree-1)/2` prescribed at both ends (Eq. 23).
+    ///
+    /// - `t`: node times [s], at least 2, strictly increasing.
+    /// - `y`: node values, `t.len() x dim` row-major [rad].
+    /// - `degree`: 3, 5 or 7 ([`DEFAULT_DEGREE`] = 5 is the paper's).
+    /// - `start`, `end`: the end derivatives, order-major: `start[(d-1)*dim + c]` is the `d`-th
+    ///   derivative of channel `c` at `t[0]` [rad/s^d], `d = 1..=(degree-1)/2`. For `degree = 5`:
+    ///   `[qd_0 (dim values), qdd_0 (dim values)]`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for fewer than 2 nodes, non-finite or not strictly increasing times,
+    /// non-finite values (naming the array, node and channel), slice lengths that disagree with `dim`,
+    /// `dim = 0`, an unsupported degree, or a collocation system that is singular to working precision
+    /// (only possible for extremely uneven node spacing).
+    pub fn interpolate(
+        t: &[Real],
+        y: &[Real],
+        dim: usize,
+        degree: usize,
+        start: &[Real],
+        end: &[Real],
+    ) -> Result<BSpline> {
+        let deg = Degree::from_usize(degree)?;
+        check_input(t, y, dim, deg, start, end)?;
+        let m = t.len() - 1 + degree;
+        let mut spline = BSpline {
+            knots: Vec::with_capacity(m + degree + 1),
+            // Zeroed by the allocator, pages untouched until the solve writes them.
+            coefs: vec![0.0; m * dim],
+            degree: deg,
+            dim,
+        };
+        spline.fit(&mut BandWorkspace::default(), t, y, start, end)?;
+        Ok(spline)
+    }
+
+    /// Refits this spline (same degree and number of channels) to new nodes, reusing its storage and
+    /// the factor storage in `ws`: for repeated fits of similar size (re-timing a path, re-planning)
+    /// nothing is allocated and no fresh memory is touched. Arguments as in
+    /// [`interpolate`](Self::interpolate).
+    ///
+    /// # Errors
+    /// As [`interpolate`](Self::interpolate). Errors about times, shapes and end derivatives leave the
+    /// spline unchanged; a non-finite node value or an unsolvable system shows up during the solve,
+    /// after which the spline has the new shape (it can still be evaluated) but meaningless
+    /// coefficients.
+    pub fn refit(
+        &mut self,
+        ws: &mut BandWorkspace,
+        t: &[Real],
+        y: &[Real],
+        start: &[Real],
+        end: &[Real],
+    ) -> Result<()> {
+        check_input(t, y, self.dim, self.degree, start, end)?;
+        let m = t.len() - 1 + self.degree();
+        // Stale values are fine: every row is written before it is read.
+        self.coefs.resize(m * self.dim, 0.0);
+        self.fit(ws, t, y, start, end)
+    }
+
+    /// Fills the knots and solves for the coefficients (`self.coefs` already has its final length).
+    fn fit(
+        &mut self,
+        ws: &mut BandWorkspace,
+        t: &[Real],
+        y: &[Real],
+        start: &[Real],
+        end: &[Real],
+    ) -> Result<()> {
+        match self.degree {
+            Degree::Cubic => fit::<3, 1>(self, ws, t, y, start, end),
+            Degree::Quintic => fit::<5, 2>(self, ws, t, y, start, end),
+            Degree::Septic => fit::<7, 3>(self, ws, t, y, start, end),
+        }
+    }
+
+    /// The knot vector [s]: `t_0` and `t_n` repeated `k + 1` times, the interior node times once each.
+    pub fn knots(&self) -> &[Real] {
+        &self.knots
+    }
+
+    /// The control points, `control_points() x dim` row-major [rad].
+    pub fn coefficients(&self) -> &[Real] {
+        &self.coefs
+    }
+
+    /// The degree `k`.
+    pub fn degree(&self) -> usize {
+        self.degree.get()
+    }
+
+    /// Number of channels.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Number of control points, `n + k` for `n + 1` nodes.
+    pub fn control_points(&self) -> usize {
+        self.coefs.len() / self.dim
+    }
+
+    /// The node times [s] (the distinct knots).
+    pub fn node_times(&self) -> &[Real] {
+        let k = self.degree();
+        &self.knots[k..=self.control_points()]
+    }
+
+    /// First node time [s].
+    pub fn start_time(&self) -> Real {
+        self.knots[0]
+    }
+
+    /// Last node time [s].
+    pub fn end_time(&self) -> Real {
+        self.knots[self.knots.len() - 1]
+    }
+
+    /// The `deriv`-th derivative at `t` [s] into `out[..dim]` [rad/s^deriv]; zero for `deriv > k`.
+    /// `t` is clamped to the node range. At an interior node the `k`-th derivative (piecewise
+    /// constant) takes the value of the piece to the right, as SciPy does.
+    ///
+    /// # Panics
+    /// If `out.len() < dim`.
+    pub fn eval(&self, t: Real, deriv: usize, out: &mut [Real]) {
+        check_out(out, self.dim);
+        with_degree!(self.degree, K => self.eval_one::<K>(t, deriv, out))
+    }
+
+    /// Derivatives `0..=max_deriv` at `t` [s] into `out[..(max_deriv + 1) * dim]`, order-major
+    /// (`out[d * dim + c]`); orders above `k` are zero. Shares the basis recursion between orders.
+    ///
+    /// # Panics
+    /// If `out` is shorter than `(max_deriv + 1) * dim`.
+    pub fn eval_upto(&self, t: Real, max_deriv: usize, out: &mut [Real]) {
+        check_out(out, (max_deriv + 1).saturating_mul(self.dim));
+        with_degree!(self.degree, K => self.eval_upto_impl::<K>(t, max_deriv, out))
+    }
+
+    /// The `deriv`-th derivative at each of `times` [s] into `out[..times.len() * dim]`, time-major.
+    ///
+    /// For non-decreasing times the knot span is found by stepping forward, and the reciprocal knot
+    /// gaps of the recursion are computed a block of knots at a time (`k` divisions per knot instead
+    /// of `k (k + 1) / 2` per time); any order of times is still evaluated correctly.
+    ///
+    /// # Panics
+    /// If `out` is shorter than `times.len() * dim`.
+    pub fn eval_sorted(&self, times: &[Real], deriv: usize, out: &mut [Real]) {
+        check_out(out, times.len().saturating_mul(self.dim));
+        if deriv > self.degree() {
+            out[..times.len() * self.dim].fill(0.0);
+            return;
+        }
+        with_degree!(self.degree, K => match self.dim {
+            1 => self.eval_sorted_impl::<K, 1>(times, deriv, out),
+            2 => self.eval_sorted_impl::<K, 2>(times, deriv, out),
+            3 => self.eval_sorted_impl::<K, 3>(times, deriv, out),
+            6 => self.eval_sorted_impl::<K, 6>(times, deriv, out),
+            7 => self.eval_sorted_impl::<K, 7>(times, deriv, out),
+            _ => self.eval_sorted_impl::<K, 0>(times, deriv, out),
+        })
+    }
+
+    #[inline(always)]
+    fn clamp(&self, t: Real) -> Real {
+        t.clamp(self.start_time(), self.end_time())
+    }
+
+    fn eval_one<const K: usize>(&self, t: Real, deriv: usize, out: &mut [Real]) {
+        let out = &mut out[..self.dim];
+        if deriv > K {
+            out.fill(0.0);
+            return;
+        }
+        let x = self.clamp(t);
+        let l = K + segment(&self.knots[K..self.knots.len() - K], x);
+        let mut gaps = GapTable::<W>::new();
+        gaps.for_span::<K>(&self.knots, l);
+        let n = gaps.basis::<K>(&self.knots, l, x, deriv);
+        combine::<K, 0>(&n, &self.coefs, l, self.dim, out);
+    }
+
+    fn eval_upto_impl<const K: usize>(&self, t: Real, max_deriv: usize, out: &mut [Real]) {
+        let dim = self.dim;
+        let x = self.clamp(t);
+        let l = K + segment(&self.knots[K..self.knots.len() - K], x);
+        let mut gaps = GapTable::<W>::new();
+        gaps.for_span::<K>(&self.knots, l);
+        let (left, right) = left_right::<K>(&self.knots, l, x);
+        // Values of the degree-p basis functions for every p: the d-th derivative of degree K starts
+        // from degree K - d and climbs d derivative levels.
+        let mut table = [[0.0; W]; W];
+        table[0][0] = 1.0;
+        for p in 1..=K {
+            let mut next = table[p - 1];
+            level_dyn(&mut next, p, true, gaps.level::<K>(l, p), &left, &right);
+            table[p] = next;
+        }
+        for d in 0..=max_deriv {
+            let o = &mut out[d * dim..(d + 1) * dim];
+            if d > K {
+                o.fill(0.0);
+                continue;
+            }
+            let mut n = table[K - d];
+            for p in (K - d + 1)..=K {
+                level_dyn(&mut n, p, false, gaps.level::<K>(l, p), &left, &right);
+            }
+            combine::<K, 0>(&n, &self.coefs, l, dim, o);
+        }
+    }
+
+    #[inline(always)]
+    fn eval_sorted_impl<const K: usize, const D: usize>(
+        &self,
+        times: &[Real],
+        deriv: usize,
+        out: &mut [Real],
+    ) {
+        let dim = if D == 0 { self.dim } else { D };
+        let nodes = &self.knots[K..self.knots.len() - K];
+        let mut gaps = GapTable::<GAP_BLOCK>::new();
+        let mut seg = 0usize;
+        let mut run = |deriv: usize| {
+            for (&t, o) in times.iter().zip(out.chunks_exact_mut(dim)) {
+                let x = self.clamp(t);
+                seg = segment_from(nodes, seg, x);
+                let l = K + seg;
+                gaps.cover::<K>(&self.knots, l);
+                let n = gaps.basis::<K>(&self.knots, l, x, deriv);
+                combine::<K, D>(&n, &self.coefs, l, dim, o);
+            }
+        };
+        // Values, the common case, get a loop of their own with the order known at compile time.
+        if deriv == 0 { run(0) } else { run(deriv) }
+    }
+}
+
+impl Interpolant for BSpline {
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    fn start_time(&self) -> Real {
+        BSpline::start_time(self)
+    }
+    fn end_time(&self) -> Real {
+        BSpline::end_time(self)
+    }
+    fn max_order(&self) -> usize {
+        self.degree()
+    }
+    fn eval(&self, t: Real, deriv: usize, out: &mut [Real]) {
+        BSpline::eval(self, t, deriv, out)
+    }
+    fn eval_upto(&self, t: Real, max_deriv: usize, out: &mut [Real]) {
+        BSpline::eval_upto(self, t, max_deriv, out)
+    }
+    fn eval_sorted(&self, times: &[Real], deriv: usize, out: &mut [Real]) {
+        BSpline::eval_sorted(self, times, deriv, out)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Fitting.
+
+/// Checks the arguments of [`BSpline::interpolate`].
+fn check_input(
+    t: &[Real],
+    y: &[Real],
+    dim: usize,
+    degree: Degree,
+    start: &[Real],
+    end: &[Real],
+) -> Result<()> {
+    check_dim(dim)?;
+    check_times(t)?;
+    // The values are only shape-checked here: a non-finite one makes the solution non-finite, which
+    // the solver detects for free, and only then are they scanned for the culprit (a separate pass
+    // over 1e6 x 6 values would cost more than the arithmetic).
+    check_shape("y", y, t.len(), dim, "node")?;
+    let r = (degree.get() - 1) / 2;
+    check_block("start", start, r, dim, "order", 1)?;
+    check_block("end", end, r, dim, "order", 1)
+}
+
+/// Fits degree `K` with `R = (K - 1) / 2` end conditions per side (a separate parameter because
+/// stable Rust cannot compute it in a const-generic argument) into `s`, whose coefficient storage
+/// already has its final length.
+fn fit<const K: usize, const R: usize>(
+    s: &mut BSpline,
+    ws: &mut BandWorkspace,
+    t: &[Real],
+    y: &[Real],
+    start: &[Real],
+    end: &[Real],
+) -> Result<()> {
+    debug_assert_eq!(R, (K - 1) / 2);
+    let n = t.len() - 1;
+    let m = n + K;
+    let dim = s.dim;
+    debug_assert_eq!(s.coefs.len(), m * dim);
+    let (t0, tn) = (t[0], t[n]);
+    s.knots.clear();
+    s.knots.extend(std::iter::repeat_n(t0, K + 1));
+    s.knots.extend_from_slice(&t[1..n]);
+    s.knots.extend(std::iter::repeat_n(tn, K + 1));
+
+    // The right-hand sides (start derivatives, node values, end derivatives, in equation order) are
+    // produced by the row producer as the elimination reaches them, and solved in place: they become
+    // the control points.
+    let rows = CollocationRows::<K, R> {
+        knots: &s.knots,
+        t,
+        y,
+        start,
+        end,
+        gaps: GapTable::new(),
+    };
+    if let Err(e) = solve_by_rows_in::<R, R>(ws, m, &mut s.coefs, dim, rows) {
+        // A non-finite value is the likely cause; otherwise the node spacing is to blame.
+        check_block("y", y, n + 1, dim, "node", 0)?;
+        return Err(Error::invalid(
+            "t",
+            format!("the degree-{K} B-spline collocation system cannot be solved ({e})"),
+        ));
+    }
+    Ok(())
+}
+
+/// The collocation rows, produced in order inside the banded elimination (`R` sub- and
+/// super-diagonals, see the module docs), for `n + 1` nodes and `m = n + K` control points:
+/// - rows `0..R`: derivative `d = row + 1` at `t_0`; on the first span only `B_0..B_d` have one;
+/// - row `R + i`: `s(t_i) = y_i` on span `K + i`; `B_{i+K}(t_i) = 0` because `t_i` is a simple knot,
+///   so the row holds `B_i..B_{i+K-1}` (at `t_0` only `B_0 = 1`, at `t_n` only `B_{m-1} = 1`);
+/// - rows `R + n + d`: derivative `d` at `t_n`, where only `B_{m-1-d}..B_{m-1}` have one.
+///
+/// The rows come in span order, so the reciprocal gaps are computed a block at a time: `K` divisions
+/// per node, vectorised.
+struct CollocationRows<'a, const K: usize, const R: usize> {
+    knots: &'a [Real],
+    t: &'a [Real],
+    y: &'a [Real],
+    start: &'a [Real],
+    end: &'a [Real],
+    gaps: GapTable<GAP_BLOCK>,
+}
+
+impl<const K: usize, const R: usize> BandRows for CollocationRows<'_, K, R> {
+    #[inline(always)]
+    fn row(&mut self, q: usize, buf: &mut [Real; STREAM_WIDTH]) -> usize {
+        let n = self.t.len() - 1;
+        let m = n + K;
+        if R < q && q < R + n {
+            let i = q - R;
+            let l = K + i;
+            self.gaps.cover::<K>(self.knots, l);
+            // t_i is the knot t[l]: read it from the array the recursion reads anyway.
+            let b = self.gaps.basis::<K>(self.knots, l, self.knots[l], 0);
+            debug_assert!(b[K] == 0.0);
+            buf[..K].copy_from_slice(&b[..K]);
+            i
+        } else if q < R {
+            let d = q + 1;
+            self.gaps.cover::<K>(self.knots, K);
+            let b = self.gaps.basis::<K>(self.knots, K, self.t[0], d);
+            buf[..=d].copy_from_slice(&b[..=d]);
+            0
+        } else if q == R {
+            buf[0] = 1.0;
+            0
+        } else if q == R + n {
+            buf[0] = 1.0;
+            m - 1
+        } else {
+            let d = q - R - n;
+            self.gaps.cover::<K>(self.knots, m - 1);
+            let b = self.gaps.basis::<K>(self.knots, m - 1, self.t[n], d);
+            buf[..=d].copy_from_slice(&b[K - d..=K]);
+            m - 1 - d
+        }
+    }
+
+    #[inline(always)]
+    fn provides_rhs(&self) -> bool {
+        true
+    }
+
+    #[inline(always)]
+    fn rhs(&mut self, q: usize, out: &mut [Real]) {
+        let dim = out.len();
+        let n = self.t.len() - 1;
+        let src = if q < R {
+            &self.start[q * dim..(q + 1) * dim]
+        } else if q <= R + n {
+            &self.y[(q - R) * dim..(q - R + 1) * dim]
+        } else {
+            &self.end[(q - R - n - 1) * dim..(q - R - n) * dim]
+        };
+        out.copy_from_slice(src);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Basis kernels. Span l satisfies t[l] <= x < t[l + 1] (or x = t[l + 1] on the last span); the basis
+// functions non-zero there are B_{l-K}, ..., B_l, returned in that order.
+
+/// Reciprocal knot gaps `g[p][s] = 1 / (t[first + s + p] - t[first + s])`, `p = 1..=K`: the
+/// denominators of the Cox-de Boor recursion. Level `p` on span `l` divides by the gaps starting at
+/// knots `l + 1 - p, ..., l`, i.e. `g[p][l + 1 - p - first..][..p]`. Gaps between repeated end knots
+/// are zero (their reciprocal is infinite) and never used.
+struct GapTable<const CAP: usize> {
+    first: usize,
+    /// Rows `first..end` are filled (by `cover`); `for_span` fills only what one span needs.
+    end: usize,
+    g: [[Real; CAP]; W],
+}
+
+impl<const CAP: usize> GapTable<CAP> {
+    fn new() -> Self {
+        GapTable {
+            first: 0,
+            end: 0,
+            g: [[0.0; CAP]; W],
+        }
+    }
+
+    /// The `K (K + 1) / 2` gaps of span `l` alone (random access; `CAP >= K`).
+    #[inline(always)]
+    fn for_span<const K: usize>(&mut self, knots: &[Real], l: usize) {
+        let first = l + 1 - K;
+        for p in 1..=K {
+            for s in K - p..K {
+                self.g[p][s] = 1.0 / (knots[first + s + p] - knots[first + s]);
+            }
+        }
+        self.first = first;
+        self.end = l + 1;
+    }
+
+    /// Makes sure the gaps of span `l` are present, refilling a whole block from `l + 1 - K` when
+    /// they are not (sequential access; each refill costs `K` divisions per knot, in tight loops).
+    #[inline(always)]
+    fn cover<const K: usize>(&mut self, knots: &[Real], l: usize) {
+        if l + 1 - K < self.first || l >= self.end {
+            self.refill::<K>(knots, l + 1 - K);
+        }
+    }
+
+    #[inline(never)]
+    fn refill<const K: usize>(&mut self, knots: &[Real], first: usize) {
+        // Rows b up to the last span's (m - 1 = knots.len() - K - 2) are ever needed.
+        let end = (knots.len() - K - 1).min(first + CAP);
+        let len = end - first;
+        for p in 1..=K {
+            let lo = &knots[first..end];
+            let hi = &knots[first + p..end + p];
+            for ((g, a), b) in self.g[p][..len].iter_mut().zip(hi).zip(lo) {
+                *g = 1.0 / (a - b);
+            }
+        }
+        self.first = first;
+        self.end = end;
+    }
+
+    /// The `p` reciprocals of level `p` on span `l`.
+    #[inline(always)]
+    fn level<const K: usize>(&self, l: usize, p: usize) -> &[Real] {
+        let s = l + 1 - p - self.first;
+        &self.g[p][s..s + p]
+    }
+
+    /// The `deriv`-th derivatives (`deriv <= K`) of the `K + 1` basis functions non-zero on span `l`.
+    #[inline(always)]
+    fn basis<const K: usize>(&self, knots: &[Real], l: usize, x: Real, deriv: usize) -> [Real; W] {
+        debug_assert!(deriv <= K);
+        // The 2K knots around span l, t[l + 1 - K..=l + K], read straight from the knot vector at
+        // each use: stack copies (left/right arrays) cost store-forwarding stalls once the compiler
+        // vectorises their loads.
+        let near = &knots[l + 1 - K..l + K + 1];
+        let mut n = [0.0; W];
+        n[0] = 1.0;
+        // One level per degree, each with a constant trip count so that the whole recursion unrolls
+        // and stays in registers.
+        macro_rules! level {
+            ($p:literal) => {
+                if $p <= K {
+                    if $p <= K - deriv {
+                        value_level_near::<K, $p>(&mut n, self.level::<K>(l, $p), near, x);
+                    } else {
+                        derivative_level::<$p>(&mut n, self.level::<K>(l, $p));
+                    }
+                }
+            };
+        }
+        level!(1);
+        level!(2);
+        level!(3);
+        level!(4);
+        level!(5);
+        level!(6);
+        level!(7);
+        n
+    }
+}
+
+/// `left[j] = x - t[l + 1 - j]`, `right[j] = t[l + j] - x`, `j = 1..=K`.
+#[inline(always)]
+fn left_right<const K: usize>(knots: &[Real], l: usize, x: Real) -> ([Real; W], [Real; W]) {
+    let mut left = [0.0; W];
+    let mut right = [0.0; W];
+    for j in 1..=K {
+        left[j] = x - knots[l + 1 - j];
+        right[j] = knots[l + j] - x;
+    }
+    (left, right)
+}
+
+/// [`value_level`] with `left[j] = x - near[K - j]`, `right[j] = near[K - 1 + j] - x` computed at
+/// each use from `near = t[l + 1 - K..=l + K]`.
+#[inline(always)]
+fn value_level_near<const K: usize, const P: usize>(
+    n: &mut [Real; W],
+    inv: &[Real],
+    near: &[Real],
+    x: Real,
+) {
+    let inv = &inv[..P];
+    let near = &near[..2 * K];
+    let mut saved = 0.0;
+    for r in 0..P {
+        let temp = n[r] * inv[r];
+        n[r] = saved + (near[K + r] - x) * temp;
+        saved = (x - near[K - P + r]) * temp;
+    }
+    n[P] = saved;
+}
+
+/// Raises basis values from degree `p - 1` to `p` (Cox-de Boor):
+/// `B_{i,p} = (x - t_i) / (t_{i+p} - t_i) B_{i,p-1} + (t_{i+p+1} - x) / (t_{i+p+1} - t_{i+1}) B_{i+1,p-1}`.
+#[inline(always)]
+fn value_level<const P: usize>(
+    n: &mut [Real; W],
+    inv: &[Real],
+    left: &[Real; W],
+    right: &[Real; W],
+) {
+    let inv = &inv[..P];
+    let mut saved = 0.0;
+    for r in 0..P {
+        let temp = n[r] * inv[r];
+        n[r] = saved + right[r + 1] * temp;
+        saved = left[P - r] * temp;
+    }
+    n[P] = saved;
+}
+
+/// Raises derivative values from degree `p - 1` to `p`:
+/// `B'_{i,p} = p (B_{i,p-1} / (t_{i+p} - t_i) - B_{i+1,p-1} / (t_{i+p+1} - t_{i+1}))`, applied to
+/// the `(d-1)`-th derivatives it gives the `d`-th ones.
+#[inline(always)]
+fn derivative_level<const P: usize>(n: &mut [Real; W], inv: &[Real]) {
+    let inv = &inv[..P];
+    let fp = P as Real;
+    let mut saved = 0.0;
+    for r in 0..P {
+        let temp = fp * n[r] * inv[r];
+        n[r] = saved - temp;
+        saved = temp;
+    }
+    n[P] = saved;
+}
+
+/// [`value_level`] or [`derivative_level`] for a level known only at run time.
+#[inline(always)]
+fn level_dyn(
+    n: &mut [Real; W],
+    p: usize,
+    value: bool,
+    inv: &[Real],
+    left: &[Real; W],
+    right: &[Real; W],
+) {
+    macro_rules! go {
+        ($($p:literal)*) => {
+            match p {
+                $($p => if value {
+                    value_level::<$p>(n, inv, left, right)
+                } else {
+                    derivative_level::<$p>(n, inv)
+                },)*
+                _ => {}
+            }
+        };
+    }
+    go!(1 2 3 4 5 6 7);
+}
+
+/// `out[c] = sum_j n[j] c_{l-K+j, c}`; `D > 0` fixes `dim = D` at compile time.
+#[inline(always)]
+fn combine<const K: usize, const D: usize>(
+    n: &[Real; W],
+    coefs: &[Real],
+    l: usize,
+    dim: usize,
+    out: &mut [Real],
+) {
+    let dim = if D == 0 { dim } else { D };
+    let block = &coefs[(l - K) * dim..(l + 1) * dim];
+    let out = &mut out[..dim];
+    let first = &block[..dim];
+    for c in 0..dim {
+        out[c] = n[0] * first[c];
+    }
+    for j in 1..=K {
+        let row = &block[j * dim..(j + 1) * dim];
+        for c in 0..dim {
+            out[c] += n[j] * row[c];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn basis_dyn(k: usize, knots: &[Real], l: usize, x: Real, d: usize) -> [Real; W] {
+        let mut g = GapTable::<W>::new();
+        match k {
+            3 => {
+                g.for_span::<3>(knots, l);
+                g.basis::<3>(knots, l, x, d)
+            }
+            5 => {
+                g.for_span::<5>(knots, l);
+                g.basis::<5>(knots, l, x, d)
+            }
+            _ => {
+                g.for_span::<7>(knots, l);
+                g.basis::<7>(knots, l, x, d)
+            }
+        }
+    }
+
+    #[test]
+    fn basis_is_a_partition_of_unity_and_derivatives_sum_to_zero() {
+        let t = [0.0, 0.3, 1.0, 1.1, 2.5, 3.0];
+        let y = [0.0; 6];
+        for k in [3, 5, 7] {
+            let r = (k - 1) / 2;
+            let s = BSpline::interpolate(&t, &y, 1, k, &vec![0.0; r], &vec![0.0; r]).unwrap();
+            for &x in &[0.0, 0.1, 0.3, 0.77, 1.1, 2.9, 3.0] {
+                let l = k + segment(s.node_times(), x);
+                for d in 0..=k {
+                    let b = basis_dyn(k, &s.knots, l, x, d);
+                    let sum: Real = b[..=k].iter().sum();
+                    let expect = if d == 0 { 1.0 } else { 0.0 };
+                    assert!((sum - expect).abs() < 1e-9, "k {k} x {x} d {d}: {sum}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn block_and_single_span_gaps_agree() {
+        // More knots than a block, so that refills happen.
+        let n = 3 * GAP_BLOCK + 17;
+        let inner: Vec<Real> = (1..n)
+            .map(|i| i as Real + 0.3 * (i as Real).sin())
+            .collect();
+        let knots: Vec<Real> = [0.0; 6]
+            .into_iter()
+            .chain(inner)
+            .chain([n as Real; 6])
+            .collect();
+        let m = knots.len() - 6;
+        let mut block = GapTable::<GAP_BLOCK>::new();
+        for l in 5..m {
+            block.cover::<5>(&knots, l);
+            let mut single = GapTable::<W>::new();
+            single.for_span::<5>(&knots, l);
+            for p in 1..=5 {
+                assert_eq!(
+                    block.level::<5>(l, p),
+                    single.level::<5>(l, p),
+                    "l {l} p {p}"
+                );
+            }
+        }
+    }
+}
