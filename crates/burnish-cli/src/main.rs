@@ -5,6 +5,7 @@
 
 mod config;
 mod files;
+mod interp_cmd;
 mod jsonl;
 mod output;
 mod plan;
@@ -94,6 +95,9 @@ enum Command {
         #[arg(long)]
         robot: Option<PathBuf>,
     },
+    /// Interpolate: one JSON object on stdin (method, t, q, ..., eval, derivatives), one on stdout
+    /// (`values` per derivative order; `knots` and `coefficients` for the B-spline). SI units.
+    Interp,
     /// Rigid-body inverse dynamics with gravity (N m, no drive train):
     /// `{"q":[6],"qd":[6],"qdd":[6]}` -> `{"tau":[6]}`; `{"q":[6]}` -> `{"mass_matrix":[[6] x 6],"gravity":[6]}`.
     Dynamics {
@@ -254,6 +258,18 @@ fn run(cli: Cli) -> Result<()> {
             std::io::stdin().lock(),
             stdout.lock(),
         )?,
+        Command::Interp => {
+            use std::io::Read;
+            let mut text = String::new();
+            std::io::stdin().read_to_string(&mut text)?;
+            match interp_cmd::answer(&text) {
+                Ok(v) => println!("{v}"),
+                Err(e) => {
+                    println!("{}", serde_json::json!({ "error": format!("{e:#}") }));
+                    return Err(e);
+                }
+            }
+        }
         Command::Dynamics { robot } => jsonl::run(
             jsonl::Kind::Dynamics,
             &robot_from(&robot)?,

@@ -650,3 +650,159 @@ fn the_papers_node_rates_reproduce_its_sawtooth() {
         e["methods"]["cartesian"]["sawtooth_total"]
     );
 }
+
+#[test]
+fn interp_matches_scipy_and_closed_forms() {
+    let text = include_str!("../../burnish/tests/data/bspline_scipy.json");
+    let data: Value = serde_json::from_str(text).unwrap();
+    let f = |v: &Value| f64::from_bits(v.as_u64().unwrap());
+    for case in data["cases"].as_array().unwrap() {
+        let k = case["degree"].as_u64().unwrap() as usize;
+        let dim = case["dim"].as_u64().unwrap() as usize;
+        let t: Vec<f64> = case["t_bits"].as_array().unwrap().iter().map(f).collect();
+        let y: Vec<f64> = case["y_bits"].as_array().unwrap().iter().map(f).collect();
+        let rows = |v: &[f64]| v.chunks(dim).map(|c| c.to_vec()).collect::<Vec<_>>();
+        let start: Vec<f64> = case["start_bits"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(f)
+            .collect();
+        let end: Vec<f64> = case["end_bits"].as_array().unwrap().iter().map(f).collect();
+        let names = ["qd", "qdd", "qddd"];
+        let ends = |v: &[f64]| {
+            let mut m = serde_json::Map::new();
+            for (i, c) in v.chunks(dim).enumerate() {
+                m.insert(names[i].into(), serde_json::json!(c));
+            }
+            Value::Object(m)
+        };
+        let eval: Vec<f64> = case["eval_times_bits"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(f)
+            .collect();
+        let input = serde_json::json!({
+            "method": "bspline", "degree": k, "t": t, "q": rows(&y),
+            "start": ends(&start), "end": ends(&end), "eval": eval, "derivatives": 3,
+        });
+        let o = with_stdin(&["interp"], &input.to_string());
+        assert!(
+            o.status.success(),
+            "{}: {}",
+            case["name"],
+            String::from_utf8_lossy(&o.stdout)
+        );
+        let out: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let knots: Vec<f64> = case["knots_bits"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(f)
+            .collect();
+        let ours: Vec<f64> = out["knots"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert_eq!(ours, knots, "{}", case["name"]);
+        assert_eq!(
+            out["coefficients"].as_array().unwrap().len(),
+            t.len() + k - 1
+        );
+        for (i, row) in case["coefficients"].as_array().unwrap().iter().enumerate() {
+            for c in 0..dim {
+                let (a, b) = (
+                    out["coefficients"][i][c].as_f64().unwrap(),
+                    row[c].as_f64().unwrap(),
+                );
+                assert!(
+                    (a - b).abs() <= 1e-12 * b.abs().max(1.0),
+                    "{} coef {i}",
+                    case["name"]
+                );
+            }
+        }
+        // Values and derivatives 1-3 to 1e-9 of SciPy's evaluation scale.
+        for d in 0..=3 {
+            for (i, row) in case["derivatives"][d]
+                .as_array()
+                .unwrap()
+                .iter()
+                .enumerate()
+            {
+                for c in 0..dim {
+                    let a = out["values"][d][i][c].as_f64().unwrap();
+                    let b = row[c].as_f64().unwrap();
+                    let scale = case["evaluation_scale"][d][c].as_f64().unwrap().max(1e-300);
+                    assert!(
+                        (a - b).abs() <= 1e-9 * scale,
+                        "{} order {d} point {i}: {a} vs {b}",
+                        case["name"]
+                    );
+                }
+            }
+        }
+    }
+    // Quintic: one segment rest to rest is 10 s^3 - 15 s^4 + 6 s^5.
+    let input = r#"{"method":"quintic","t":[0,2],"q":[[0],[1]],"qd":[[0],[0]],"qdd":[[0],[0]],"eval":[0,0.5,1,1.5,2],"derivatives":1}"#;
+    let out: Value = serde_json::from_slice(&with_stdin(&["interp"], input).stdout).unwrap();
+    for (i, &s) in [0.0f64, 0.25, 0.5, 0.75, 1.0].iter().enumerate() {
+        let p = 10.0 * s * s * s - 15.0 * s.powi(4) + 6.0 * s.powi(5);
+        assert!((out["values"][0][i][0].as_f64().unwrap() - p).abs() < 1e-14);
+        let v = (30.0 * s * s - 60.0 * s * s * s + 30.0 * s.powi(4)) / 2.0;
+        assert!((out["values"][1][i][0].as_f64().unwrap() - v).abs() < 1e-13);
+    }
+    // LSPB and linear; errors are a JSON object, a one-line stderr and exit status 1.
+    let out: Value = serde_json::from_slice(
+        &with_stdin(
+            &["interp"],
+            r#"{"method":"linear","t":[0,1],"q":[[0,2],[1,4]],"eval":[0.25]}"#,
+        )
+        .stdout,
+    )
+    .unwrap();
+    assert_eq!(out["values"][0][0], serde_json::json!([0.25, 2.5]));
+    for (input, needle) in [
+        (
+            r#"{"method":"cubic","t":[0,1],"q":[[0],[1]],"eval":[0]}"#,
+            "method",
+        ),
+        (
+            r#"{"method":"linear","t":[0,1],"q":[[0],[1]],"eval":[2]}"#,
+            "eval[0]",
+        ),
+        (
+            r#"{"method":"linear","t":[1,0],"q":[[0],[1]],"eval":[0.5]}"#,
+            "strictly increasing",
+        ),
+        (
+            r#"{"method":"linear","t":[0,1],"q":[[0],[1,2]],"eval":[0.5]}"#,
+            "q[1]",
+        ),
+        (
+            r#"{"method":"bspline","degree":4,"t":[0,1],"q":[[0],[1]],"eval":[0.5]}"#,
+            "degree",
+        ),
+        (
+            r#"{"method":"linear","t":[0],"q":[[0]],"eval":[0]}"#,
+            "at least 2",
+        ),
+        (
+            r#"{"method":"linear","t":[0,1],"q":[[0],[1]],"eval":[0],"bogus":1}"#,
+            "unknown field",
+        ),
+        ("not json", "input"),
+    ] {
+        let o = with_stdin(&["interp"], input);
+        assert_eq!(o.status.code(), Some(1), "{input}");
+        let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(
+            v["error"].as_str().unwrap().contains(needle),
+            "{input}: {v}"
+        );
+        stderr_line(&o);
+    }
+}
