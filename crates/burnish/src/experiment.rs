@@ -265,17 +265,35 @@ pub fn build_method(
                 start.extend(a.iter());
                 end.extend(b.iter());
             }
-            boxed(
-                Arc::new(BSpline::interpolate(
-                    &t,
-                    &q,
-                    DOF,
-                    options.bspline_degree,
-                    &start,
-                    &end,
-                )?),
-                interior,
-            )
+            let spline = BSpline::interpolate(&t, &q, DOF, options.bspline_degree, &start, &end)?;
+            if options.bspline_degree == 5 {
+                // Each knot span of a quintic B-spline is one quintic polynomial, which the quintic
+                // Hermite data (q, qd, qdd) at its two ends determine: the piecewise quintic below *is*
+                // the spline (to rounding) and evaluates in Horner form, several times faster than de
+                // Boor with derivatives. The B-spline itself stays for the continuity measurement,
+                // whose fourth derivatives would lose digits through the conversion.
+                let mut data = [
+                    Vec::with_capacity(t.len() * DOF),
+                    Vec::with_capacity(t.len() * DOF),
+                    Vec::with_capacity(t.len() * DOF),
+                ];
+                let mut buf = [0.0; 3 * DOF];
+                for &ti in &t {
+                    spline.eval_upto(ti, 2, &mut buf);
+                    for (d, column) in data.iter_mut().enumerate() {
+                        column.extend_from_slice(&buf[d * DOF..(d + 1) * DOF]);
+                    }
+                }
+                let pp = PiecewiseQuintic::new(&t, &data[0], &data[1], &data[2], DOF)?;
+                BuiltMethod {
+                    kind,
+                    trajectory: Box::new(Interpolated(Arc::new(pp))),
+                    interpolant: Some(Arc::new(spline)),
+                    breakpoints: interior,
+                }
+            } else {
+                boxed(Arc::new(spline), interior)
+            }
         }
         MethodKind::Cartesian => BuiltMethod {
             kind,
@@ -384,8 +402,30 @@ pub fn compare(
     nodes: &[NodeState],
     options: &MethodOptions,
 ) -> Result<Vec<MethodResult>> {
-    methods
-        .iter()
-        .map(|&m| measure(build_method(m, s, nodes, options)?, s, nodes, options))
+    // The methods are independent: measure them on scoped threads, one per method (the OS spreads
+    // them over the cores), and keep the given order. The Cartesian reference is the longest job, so
+    // it starts first.
+    let mut order: Vec<usize> = (0..methods.len()).collect();
+    order.sort_by_key(|&i| methods[i] != MethodKind::Cartesian);
+    let mut slots: Vec<Option<Result<MethodResult>>> = (0..methods.len()).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = order
+            .iter()
+            .map(|&i| {
+                let m = methods[i];
+                let job = move || measure(build_method(m, s, nodes, options)?, s, nodes, options);
+                (i, scope.spawn(job))
+            })
+            .collect();
+        for (i, h) in handles {
+            let joined = h.join();
+            slots[i] = Some(joined.unwrap_or_else(|_| {
+                Err(Error::invalid("interpolation", "a worker thread panicked"))
+            }));
+        }
+    });
+    slots
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|| Err(Error::invalid("interpolation", "missing result"))))
         .collect()
 }

@@ -925,3 +925,22 @@ fn rnea_call_loop() {
     }
     std::hint::black_box(sink);
 }
+
+#[test]
+fn split_energy_evaluation_agrees_with_the_full_one() {
+    use burnish::dynamics::{EnergyTrace, apply_drives, drive_energy, evaluate, rigid_torques};
+    let robot = Robot::irb120();
+    let s = sines(&robot, 3.0, 0.004);
+    let mut full = EnergyTrace::new();
+    let summary = evaluate(&robot, &s, &mut full).unwrap();
+    let mut split = EnergyTrace::new();
+    rigid_torques(&robot, &s, &mut split).unwrap();
+    let drives = robot.dynamics().complete_drives().unwrap();
+    let lean = drive_energy(&drives, &s, &split).unwrap();
+    let again = apply_drives(&drives, &s, &mut split).unwrap();
+    assert_eq!(again, summary);
+    assert!((lean - summary.energy_j).abs() <= 1e-12 * summary.energy_j.abs());
+    // A trace of other samples is refused rather than misused.
+    let other = sines(&robot, 2.0, 0.004);
+    assert!(drive_energy(&drives, &other, &split).is_err());
+}

@@ -216,6 +216,39 @@ pub fn rigid_torques(robot: &Robot, samples: &Samples, trace: &mut EnergyTrace) 
     Ok(())
 }
 
+/// Only the total electrical energy [J] of the drives along `samples`, from the rigid-body torques in
+/// `trace` (from [`rigid_torques`]): what a study that compares energies under many drive-train
+/// variants needs, without filling the per-sample trace. Equal to [`apply_drives`]'s `energy_j`.
+///
+/// # Errors
+/// As [`apply_drives`].
+pub fn drive_energy(drives: &[Drive; DOF], samples: &Samples, trace: &EnergyTrace) -> Result<Real> {
+    for (i, d) in drives.iter().enumerate() {
+        d.validate(&format!("joint[{}].drive", i + 1))?;
+    }
+    let n = samples.len();
+    if trace.rigid_torque.len() != n || n < 2 || trace.t.first() != samples.t.first() {
+        return Err(Error::invalid(
+            "energy trace",
+            "does not hold the rigid-body torques of these samples (call rigid_torques first)",
+        ));
+    }
+    let power = |k: usize| -> Real {
+        let (qd, qdd, tau) = (&samples.qd[k], &samples.qdd[k], &trace.rigid_torque[k]);
+        (0..DOF)
+            .map(|j| drives[j].evaluate(tau[j], qd[j], qdd[j]).electrical_power)
+            .sum()
+    };
+    let mut energy = 0.0;
+    let mut previous = power(0);
+    for k in 1..n {
+        let p = power(k);
+        energy += 0.5 * (samples.t[k] - samples.t[k - 1]) * (p + previous);
+        previous = p;
+    }
+    Ok(energy)
+}
+
 /// The second half of [`evaluate_with_drives`]: friction, motor torques, currents, losses, power and
 /// energy from the rigid-body torques already in `trace` (from [`rigid_torques`] on the same
 /// `samples`).

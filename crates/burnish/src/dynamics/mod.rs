@@ -33,8 +33,8 @@ pub mod workspace;
 
 pub use drive::{Drive, DriveParameter, DriveSample};
 pub use energy::{
-    EnergySummary, EnergyTrace, apply_drives, check_samples, evaluate, evaluate_with_drives,
-    rigid_torques,
+    EnergySummary, EnergyTrace, apply_drives, check_samples, drive_energy, evaluate,
+    evaluate_with_drives, rigid_torques,
 };
 pub use model::{DynamicParams, RigidBody, STANDARD_GRAVITY};
 pub use rnea::{

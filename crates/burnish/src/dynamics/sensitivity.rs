@@ -8,7 +8,7 @@
 
 use crate::Robot;
 use crate::dynamics::drive::{Drive, DriveParameter};
-use crate::dynamics::energy::{EnergyTrace, apply_drives, rigid_torques};
+use crate::dynamics::energy::{EnergyTrace, drive_energy, rigid_torques};
 use crate::error::{Error, Result};
 use crate::math::{DOF, Joints, Real};
 use crate::trajectory::Samples;
@@ -139,8 +139,8 @@ fn energies(
 ) -> Result<Vec<Real>> {
     methods
         .iter()
-        .zip(traces.iter_mut())
-        .map(|((_, s), trace)| Ok(apply_drives(drives, s, trace)?.energy_j))
+        .zip(traces.iter())
+        .map(|((_, s), trace)| drive_energy(drives, s, trace))
         .collect()
 }
 
