@@ -8,7 +8,9 @@
 
 use crate::error::{Error, Result};
 use crate::kinematics::branch::nearest;
-use crate::kinematics::jacobian::{bias_from_axes, condition_number, jacobian_from_axes};
+use crate::kinematics::jacobian::{
+    bias_from_axes, condition_number, inverse_spherical, jacobian_from_axes,
+};
 use crate::math::{Joints, Pose, Real, Spatial};
 use crate::path::Path;
 use crate::robot::Robot;
@@ -174,7 +176,10 @@ impl<'a> BranchTracker<'a> {
             condition,
             bound: self.max_condition,
         };
-        let jinv = j.try_inverse().ok_or_else(|| singular(Real::INFINITY))?;
+        // The IK's structure (spherical wrist) makes the inverse two 3x3 inverses at the wrist centre.
+        let pw = tool.p + tool.rotation() * robot.ik.c_in_tool;
+        let jinv = inverse_spherical(&axes, &points, &tool.p, &pw)
+            .ok_or_else(|| singular(Real::INFINITY))?;
         // kappa_2 <= ||J||_F ||J^-1||_F, so the SVD is only needed when this cheap bound is exceeded.
         if j.norm() * jinv.norm() > self.max_condition {
             let condition = condition_number(&j);

@@ -169,7 +169,7 @@ pub(crate) struct IkGeometry {
     h: [Vec3; DOF],
     p: [Vec3; DOF],
     /// Wrist centre in the TCP frame (constant: axes 4-6 turn about it) [m].
-    c_in_tool: Vec3,
+    pub(crate) c_in_tool: Vec3,
     /// TCP rotation at q = 0, transposed.
     r_home_t: Mat3,
     /// `h2 . (c0 - p1)`: the wrist centre's offset along axis 2 [m].

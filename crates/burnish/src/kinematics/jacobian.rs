@@ -151,3 +151,89 @@ pub(crate) fn bias_from_axes(
     });
     Spatial::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
 }
+
+/// Inverse of a 3x3 matrix given by its columns, by the adjugate: `None` when singular.
+#[inline(always)]
+fn inverse3(a: &Vec3, b: &Vec3, c: &Vec3) -> Option<crate::math::Mat3> {
+    let (bc, ca, ab) = (b.cross(c), c.cross(a), a.cross(b));
+    let det = a.dot(&bc);
+    if !(det.abs() > 0.0 && det.is_finite()) {
+        return None;
+    }
+    // Rows of the inverse are (b x c, c x a, a x b) / det.
+    Some(crate::math::Mat3::from_rows(&[bc.transpose(), ca.transpose(), ab.transpose()]) / det)
+}
+
+/// The inverse of the TCP Jacobian of an arm with a spherical wrist, from the joint axes, points on
+/// them, the TCP position and the wrist centre `pw`: `None` at a singularity.
+///
+/// Taken at the wrist centre the Jacobian is block lower-triangular, `J_w = [A 0; B C]` (the wrist
+/// axes pass through `pw`, so they do not move it), and `J_tcp = [I -[r]x; 0 I] J_w` with
+/// `r = p_tcp - pw`. Hence `J_tcp^-1 = [A^-1, A^-1 [r]x; M, M [r]x + C^-1]` with `M = -C^-1 B A^-1`:
+/// two 3x3 inverses instead of a 6x6 LU, exact for this structure.
+#[inline]
+pub(crate) fn inverse_spherical(
+    axes: &[Vec3; DOF],
+    points: &[Vec3; DOF],
+    p: &Vec3,
+    pw: &Vec3,
+) -> Option<Mat6> {
+    let lin = |i: usize| axes[i].cross(&(pw - points[i]));
+    let ai = inverse3(&lin(0), &lin(1), &lin(2))?;
+    let ci = inverse3(&axes[3], &axes[4], &axes[5])?;
+    let b = crate::math::Mat3::from_columns(&[axes[0], axes[1], axes[2]]);
+    let m = -(ci * b * ai);
+    let r = p - pw;
+    let rx = crate::math::Mat3::new(0.0, -r.z, r.y, r.z, 0.0, -r.x, -r.y, r.x, 0.0);
+    let mut inv = Mat6::zeros();
+    inv.fixed_view_mut::<3, 3>(0, 0).copy_from(&ai);
+    inv.fixed_view_mut::<3, 3>(0, 3).copy_from(&(ai * rx));
+    inv.fixed_view_mut::<3, 3>(3, 0).copy_from(&m);
+    inv.fixed_view_mut::<3, 3>(3, 3).copy_from(&(m * rx + ci));
+    Some(inv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::Robot;
+
+    #[test]
+    fn spherical_wrist_inverse_equals_the_general_one() {
+        for robot in [
+            Robot::irb120(),
+            Robot::irb120()
+                .with_tool(crate::math::pose_from_xyz_rpy(
+                    [0.03, -0.02, 0.12],
+                    [0.3, -0.2, 0.5],
+                ))
+                .unwrap(),
+        ] {
+            let mut state = 7u64;
+            for _ in 0..500 {
+                let q = Joints::from_fn(|_, _| {
+                    state ^= state << 13;
+                    state ^= state >> 7;
+                    state ^= state << 17;
+                    (state >> 11) as Real / (1u64 << 53) as Real * 3.0 - 1.5
+                });
+                let (axes, points, tool) = robot.axes_and_tool(&q);
+                let j = jacobian_from_axes(&axes, &points, &tool.p);
+                let pw = tool.p + tool.rotation() * robot.ik.c_in_tool;
+                let fast = inverse_spherical(&axes, &points, &tool.p, &pw).unwrap();
+                let general = j.try_inverse().unwrap();
+                let scale = general.amax().max(1.0);
+                assert!(
+                    (fast - general).amax() < 1e-10 * scale,
+                    "{}",
+                    (fast - general).amax()
+                );
+            }
+            // At the home pose the wrist is singular (axes 4 and 6 aligned).
+            let (axes, points, tool) = robot.axes_and_tool(&Joints::zeros());
+            let pw = tool.p + tool.rotation() * robot.ik.c_in_tool;
+            let inv = inverse_spherical(&axes, &points, &tool.p, &pw);
+            assert!(inv.is_none_or(|m| m.amax() > 1e12));
+        }
+    }
+}

@@ -1,0 +1,161 @@
+#!/usr/bin/env python3
+"""Runs every Burnish benchmark against its peer in one session and writes bench/RESULTS.md.
+
+- kinematics: FK, IK (all solutions), Jacobian against rs-opw-kinematics 3 (criterion, same process,
+  same 1000 random in-range poses) and Pinocchio's C++ computeJointJacobians (same 1000 configurations);
+  the node states of the default experiment;
+- dynamics: RNEA against Pinocchio's C++ rnea (bench/dynamics_peer.py);
+- B-spline: fit and evaluation against SciPy (bench/bspline_scipy.py);
+- plan: the whole default experiment, compute only (crates/burnish/benches/plan.rs).
+
+Run from anywhere, on a quiet machine:  /opt/refvenv/bin/python bench/run_all.py
+Needs the Python packages numpy, scipy and pin (Pinocchio), g++ and libeigen3-dev for the C++ peer.
+"""
+import datetime
+import json
+import os
+import platform
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+sys.path.insert(0, str(ROOT / "bench"))
+
+
+def sh(*cmd, **kw):
+    return subprocess.run(list(cmd), cwd=ROOT, capture_output=True, text=True, **kw)
+
+
+def criterion(group, name):
+    """Median and 95 % interval of a criterion benchmark [ns per iteration]."""
+    with open(TARGET / "criterion" / group / name / "new" / "estimates.json") as f:
+        e = json.load(f)["median"]
+    return e["point_estimate"], e["confidence_interval"]["lower_bound"], e["confidence_interval"]["upper_bound"]
+
+
+def machine():
+    cpu = "unknown"
+    for line in open("/proc/cpuinfo"):
+        if line.startswith("model name"):
+            cpu = line.split(":", 1)[1].strip()
+            break
+    mem = int(open("/proc/meminfo").readline().split()[1]) / 2**20
+    rustc = sh("rustc", "--version").stdout.strip()
+    return (
+        f"- CPU: {cpu}, {os.cpu_count()} cores, {mem:.0f} GiB; Linux {platform.release()} (a virtual machine: "
+        f"timings vary by a few percent between runs)\n"
+        f"- {rustc}; release profile, baseline x86-64 target (no `-C target-cpu=native`), for Burnish and for "
+        f"rs-opw-kinematics alike\n"
+        f"- Python {platform.python_version()}; date {datetime.date.today().isoformat()}; 1-minute load at start "
+        f"{open('/proc/loadavg').read().split()[0]}"
+    )
+
+
+def kinematics(quick):
+    args = ["--warm-up-time", "1", "--measurement-time", "3"] if quick else ["--measurement-time", "8"]
+    r = sh("cargo", "bench", "-p", "burnish", "--bench", "kinematics", "--", *args)
+    if r.returncode != 0:
+        sys.exit(r.stdout + r.stderr)
+    m = re.search(r"IK solution sets: (\d+) of (\d+)", r.stderr)
+    same_sets = f"{m.group(1)} of {m.group(2)}" if m else "unknown"
+    per = lambda g, n: criterion(g, n)[0] / 1000.0
+    fk, fk_peer = per("fk", "burnish"), per("fk", "rs-opw-kinematics")
+    ik, ik_peer = per("ik", "burnish"), per("ik", "rs-opw-kinematics")
+    jac, jac_bias = per("jacobian", "burnish"), per("jacobian", "burnish-with-bias")
+    nodes = criterion("nodes", "default-experiment-71")[0] / 1000.0
+    # Pinocchio's computeJointJacobians on the same model and the same 1000 configurations.
+    import dynamics_peer
+
+    peer_dir = TARGET / "peer"
+    peer_dir.mkdir(parents=True, exist_ok=True)
+    model_file = peer_dir / "irb120_pinocchio_model.txt"
+    dynamics_peer.write_model(model_file)
+    binary = sh(str(ROOT / "bench" / "pinocchio_rnea.sh"), str(peer_dir)).stdout.strip().splitlines()[-1]
+    out = subprocess.run([binary, str(model_file), "100" if quick else "400"], capture_output=True, text=True,
+                         check=True).stdout
+    values = dict(line.split() for line in out.strip().splitlines())
+    pin_jac = float(values["jacobian_median_ns_per_call"])
+    rows = [
+        ("FK (TCP pose)", fk, "rs-opw-kinematics 3.0 `forward`", fk_peer, "at most 60 ns"),
+        ("IK, all in-range solutions", ik, "rs-opw-kinematics 3.0 `inverse`", ik_peer, ">= 5x faster than rs-opw"),
+        ("Jacobian (6x6, TCP, base frame)", jac, "Pinocchio 4.1 C++ `computeJointJacobians`", pin_jac, "at most 100 ns"),
+        ("Jacobian + bias Jd qd", jac_bias, "", None, ""),
+    ]
+    lines = [
+        "| kernel | Burnish median | peer | peer median | ratio peer/Burnish | target |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, ours, peer, theirs, target in rows:
+        ratio = f"{theirs / ours:.2f}x" if theirs else ""
+        lines.append(
+            f"| {name} | {ours:.1f} ns | {peer} | {f'{theirs:.1f} ns' if theirs else ''} | {ratio} | {target} |"
+        )
+    lines.append(
+        f"| node states, default experiment (71 nodes: IK, Jacobian, bias, two solves each) | {nodes:.1f} us |  |  |  | at most 50 us |"
+    )
+    lines.append("")
+    lines.append(
+        f"IK solution sets identical to rs-opw-kinematics' (its solutions filtered by the IRB120 ranges, compared "
+        f"modulo a turn): {same_sets} poses."
+    )
+    return "\n".join(lines)
+
+
+def script(name, *args):
+    r = sh(sys.executable, str(ROOT / "bench" / name), *args)
+    if r.returncode != 0:
+        return f"```\n{name} failed:\n{r.stdout}\n{r.stderr}\n```"
+    return "```\n" + r.stdout.strip() + "\n```"
+
+
+def plan(quick):
+    args = ["--warm-up-time", "1", "--measurement-time", "3"] if quick else ["--measurement-time", "8"]
+    r = sh("cargo", "bench", "-p", "burnish", "--bench", "plan", "--", *args)
+    if r.returncode != 0:
+        sys.exit(r.stdout + r.stderr)
+    full = criterion("plan", "default-experiment-all-methods")[0] / 1e6
+    energy = criterion("plan", "energy-all-methods")[0] / 1e6
+    sens = criterion("plan", "energy-sensitivity")[0] / 1e6
+    return "\n".join([
+        "| work | median | target |",
+        "|---|---|---|",
+        f"| whole default plan, compute only: nodes + 5 methods (fit, 4 ms sampling, rate metrics, continuity, "
+        f"TCP deviation, 1 ms limit check, energy), methods on 2 threads | {full:.1f} ms | at most 50 ms |",
+        f"| energy of the default experiment: one 7501-sample trajectory (RNEA + drive train + integrals) | "
+        f"{energy / 5:.2f} ms | at most 5 ms |",
+        f"| energy of all five trajectories, one thread | {energy:.2f} ms | |",
+        f"| energy sensitivity study (3 methods x 17 cases) | {sens:.1f} ms | |",
+    ])
+
+
+def main():
+    quick = "--quick" in sys.argv
+    header = machine()
+    sections = [
+        ("Kinematics", kinematics(quick)),
+        ("Dynamics (bench/dynamics_peer.py)", script("dynamics_peer.py", *(["--quick"] if quick else []))),
+        ("B-spline (bench/bspline_scipy.py)", script("bspline_scipy.py")),
+        ("Plan (crates/burnish/benches/plan.rs)", plan(quick)),
+    ]
+    doc = [
+        "# Benchmark results",
+        "",
+        "Written by `bench/run_all.py` (one session, every peer measured in the same run as Burnish, on the same "
+        "inputs). Criterion medians; per-call figures are the median time of a 1000-call iteration divided by 1000.",
+        "",
+        "## Machine",
+        "",
+        header,
+        "",
+    ]
+    for title, body in sections:
+        doc += [f"## {title}", "", body, ""]
+    (ROOT / "bench" / "RESULTS.md").write_text("\n".join(doc))
+    print("\n".join(doc))
+
+
+if __name__ == "__main__":
+    main()
