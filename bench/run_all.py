@@ -29,9 +29,10 @@ def sh(*cmd, **kw):
     return subprocess.run(list(cmd), cwd=ROOT, capture_output=True, text=True, **kw)
 
 
-def criterion(group, name):
+def criterion(group, name=None):
     """Median and 95 % interval of a criterion benchmark [ns per iteration]."""
-    with open(TARGET / "criterion" / group / name / "new" / "estimates.json") as f:
+    path = TARGET / "criterion" / group / (name or "") / "new" / "estimates.json"
+    with open(path) as f:
         e = json.load(f)["median"]
     return e["point_estimate"], e["confidence_interval"]["lower_bound"], e["confidence_interval"]["upper_bound"]
 
@@ -56,7 +57,11 @@ def machine():
 
 def kinematics(quick):
     args = ["--warm-up-time", "1", "--measurement-time", "3"] if quick else ["--measurement-time", "8"]
-    r = sh("cargo", "bench", "-p", "burnish", "--bench", "kinematics", "--", *args)
+    if "--reuse" in sys.argv:
+        r = subprocess.CompletedProcess([], 0, "", open(TARGET / "kinematics-bench.log").read())
+    else:
+        r = sh("cargo", "bench", "-p", "burnish", "--bench", "kinematics", "--", *args)
+        (TARGET / "kinematics-bench.log").write_text(r.stderr)
     if r.returncode != 0:
         sys.exit(r.stdout + r.stderr)
     m = re.search(r"IK solution sets: (\d+) of (\d+)", r.stderr)
@@ -65,7 +70,8 @@ def kinematics(quick):
     fk, fk_peer = per("fk", "burnish"), per("fk", "rs-opw-kinematics")
     ik, ik_peer = per("ik", "burnish"), per("ik", "rs-opw-kinematics")
     jac, jac_bias = per("jacobian", "burnish"), per("jacobian", "burnish-with-bias")
-    nodes = criterion("nodes", "default-experiment-71")[0] / 1000.0
+    # A top-level bench_function id "nodes/default-experiment-71" is stored as one directory.
+    nodes = criterion("nodes_default-experiment-71")[0] / 1000.0
     # Pinocchio's computeJointJacobians on the same model and the same 1000 configurations.
     import dynamics_peer
 
@@ -108,7 +114,11 @@ def script(name, *args):
     r = sh(sys.executable, str(ROOT / "bench" / name), *args)
     if r.returncode != 0:
         return f"```\n{name} failed:\n{r.stdout}\n{r.stderr}\n```"
-    return "```\n" + r.stdout.strip() + "\n```"
+    text = r.stdout.strip()
+    # Keep the peer script's own table, not the criterion log it may echo before it.
+    if "\nmachine:" in text:
+        text = text[text.index("\nmachine:") + 1:]
+    return "```\n" + text + "\n```"
 
 
 def plan(quick):
