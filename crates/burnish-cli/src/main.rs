@@ -3,6 +3,10 @@
 //! Run `burnish --help` for the commands. Errors print one line to stderr and exit with status 1;
 //! usage errors exit with status 2.
 
+// Units are written in brackets, `[m]`, `[s]` (STYLE.md); rustdoc would take the one-word ones for
+// links to items that do not exist.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 mod config;
 mod files;
 mod interp_cmd;
@@ -211,7 +215,7 @@ fn run(cli: Cli) -> Result<()> {
             }
             use std::io::IsTerminal;
             let color = std::io::stdout().is_terminal() && std::env::var_os("NO_COLOR").is_none();
-            let text = plan::run(cfg, &out, color, json)?;
+            let text = plan::run(cfg, &out, color, json, !quiet && !json)?;
             if !quiet || json {
                 print!("{text}");
             }

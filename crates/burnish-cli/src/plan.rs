@@ -55,9 +55,40 @@ impl PlanResult {
     }
 }
 
-/// Runs the experiment of `config` (no files touched).
-pub fn compute(config: Config) -> Result<PlanResult> {
+/// Stage messages on a spinner (stderr, terminals only; hidden otherwise).
+pub struct Progress(indicatif::ProgressBar);
+
+impl Progress {
+    /// A spinner when `show` and stderr is a terminal, nothing otherwise.
+    pub fn new(show: bool) -> Progress {
+        use std::io::IsTerminal;
+        if show && std::io::stderr().is_terminal() {
+            let bar = indicatif::ProgressBar::new_spinner();
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+            );
+            bar.enable_steady_tick(std::time::Duration::from_millis(100));
+            Progress(bar)
+        } else {
+            Progress(indicatif::ProgressBar::hidden())
+        }
+    }
+
+    fn stage(&self, message: &str) {
+        self.0.set_message(message.to_string());
+    }
+
+    fn done(&self) {
+        self.0.finish_and_clear();
+    }
+}
+
+/// Runs the experiment of `config` (no files touched), reporting its stages on `progress`.
+pub fn compute_with(config: Config, progress: &Progress) -> Result<PlanResult> {
+    progress.stage("checking the configuration");
     let setup = config.build()?;
+    progress.stage(&format!("joint states at {} nodes", setup.nodes.count));
     let mut timings = Timings::default();
     let start = Instant::now();
     let nodes = plan_nodes(
@@ -81,6 +112,7 @@ pub fn compute(config: Config) -> Result<PlanResult> {
         compare(&setup.methods, &setting, &nodes, &options).context("comparing the methods")?;
     timings.methods_s = start.elapsed().as_secs_f64();
 
+    progress.stage("energy sensitivity study");
     let start = Instant::now();
     let paper_methods: Vec<(&str, &burnish::Samples)> = methods
         .iter()
@@ -400,9 +432,25 @@ pub fn summary(r: &PlanResult) -> Value {
     doc
 }
 
-/// Runs `plan` and writes its files into `out_dir`; returns the text to print.
-pub fn run(config: Config, out_dir: &Path, color: bool, json_out: bool) -> Result<String> {
-    let result = compute(config)?;
+/// Runs `plan` and writes its files into `out_dir`; returns the text to print. `show_progress` shows a
+/// spinner with the stages on a terminal.
+pub fn run(
+    config: Config,
+    out_dir: &Path,
+    color: bool,
+    json_out: bool,
+    show_progress: bool,
+) -> Result<String> {
+    let progress = Progress::new(show_progress);
+    let result = compute_with(config, &progress);
+    let result = match result {
+        Ok(r) => r,
+        Err(e) => {
+            progress.done();
+            return Err(e);
+        }
+    };
+    progress.stage("plots, exports and the report");
     let summary = summary(&result);
     let mut out = Output::default();
     out.add("nodes.csv", nodes_csv(&result.nodes)?);
@@ -432,7 +480,10 @@ pub fn run(config: Config, out_dir: &Path, color: bool, json_out: bool) -> Resul
         crate::table::text_summary(&result, &summary, color)
     };
     let count = out.paths().count();
-    out.commit(out_dir)?;
+    progress.stage("writing files");
+    let committed = out.commit(out_dir);
+    progress.done();
+    committed?;
     Ok(if json_out {
         text
     } else {

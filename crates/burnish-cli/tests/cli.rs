@@ -806,3 +806,43 @@ fn interp_matches_scipy_and_closed_forms() {
         stderr_line(&o);
     }
 }
+
+#[path = "../../burnish-report/tests/browser/mod.rs"]
+mod browser;
+
+/// The report that `burnish plan` writes, opened in headless Chromium as a user would: it loads
+/// without errors or network requests, its animation advances, and switching the method works.
+#[test]
+fn the_plan_report_passes_its_browser_self_test() {
+    let Some(bin) = browser::chromium() else {
+        return;
+    };
+    let dir = tempdir("reportbrowser");
+    let o = run_in(&dir, &["plan", "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (verdict, pretty) =
+        browser::self_test_file(&bin, &dir, &dir.join("out/report.html"), "plan");
+    assert_eq!(verdict["errors"], Value::Array(vec![]), "{pretty}");
+    for name in [
+        "no_errors",
+        "scene_parsed",
+        "drawn",
+        "animation_advanced",
+        "method_switch",
+        "slider_sets_time",
+        "orbit",
+        "zoom",
+        "no_network",
+    ] {
+        assert!(
+            browser::passed(&verdict, name),
+            "check {name} failed:\n{pretty}"
+        );
+    }
+    let methods = verdict["checks"]["scene_parsed"]["methods"]
+        .as_array()
+        .unwrap()
+        .len();
+    assert_eq!(methods, 5, "{pretty}");
+    assert_eq!(verdict["ok"], Value::Bool(true), "{pretty}");
+}
