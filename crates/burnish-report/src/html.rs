@@ -931,55 +931,8 @@ mod tests {
         assert!(inline_svg("<svg><a href=\"http://x\">x</a></svg>").is_none());
     }
 
-    /// The IRB120 as a standard-DH table (the same robot; as in burnish's kinematics tests).
-    const IRB120_DH: &str = r#"
-    name = "IRB120 (standard DH)"
-    convention = "dh"
-    [[joint]]
-    alpha_deg = -90.0
-    a_mm = 0.0
-    d_mm = 290.0
-    min_deg = -165.0
-    max_deg = 165.0
-    max_speed_deg_s = 250.0
-    [[joint]]
-    alpha_deg = 0.0
-    a_mm = 270.0
-    d_mm = 0.0
-    theta_offset_deg = -90.0
-    min_deg = -110.0
-    max_deg = 110.0
-    max_speed_deg_s = 250.0
-    [[joint]]
-    alpha_deg = -90.0
-    a_mm = 70.0
-    d_mm = 0.0
-    min_deg = -110.0
-    max_deg = 70.0
-    max_speed_deg_s = 250.0
-    [[joint]]
-    alpha_deg = 90.0
-    a_mm = 0.0
-    d_mm = 302.0
-    min_deg = -160.0
-    max_deg = 160.0
-    max_speed_deg_s = 320.0
-    [[joint]]
-    alpha_deg = -90.0
-    a_mm = 0.0
-    d_mm = 0.0
-    min_deg = -120.0
-    max_deg = 120.0
-    max_speed_deg_s = 320.0
-    [[joint]]
-    alpha_deg = 0.0
-    a_mm = 0.0
-    d_mm = 72.0
-    theta_offset_deg = 180.0
-    min_deg = -400.0
-    max_deg = 400.0
-    max_speed_deg_s = 420.0
-    "#;
+    /// The IRB120 as a standard-DH table (the same robot).
+    const IRB120_DH: &str = include_str!("../../burnish/robots/irb120-dh.toml");
 
     #[test]
     fn skeleton_markers_lie_on_the_joint_axes_for_mdh_and_dh() {

@@ -1,10 +1,7 @@
 //! RAPID, ROS and CSV exports read back against the trajectory they came from.
 
-use burnish::math::pose_from_xyz_rpy;
 use burnish::nodes::NodeOptions;
-use burnish::path::{Handedness, Helix, Placement, ToolOrientation};
 use burnish::reference::CartesianReference;
-use burnish::timing::{Profile, TimeLaw};
 use burnish::trajectory::{State, Trajectory, sample};
 use burnish::{Error, Joints, Robot};
 use burnish_report::export::{
@@ -13,15 +10,7 @@ use burnish_report::export::{
 };
 
 fn reference(robot: &Robot) -> CartesianReference {
-    let frame = pose_from_xyz_rpy([0.2, 0.3, 0.4], [0.0; 3]);
-    let placement = Placement {
-        base_from_workpiece: frame,
-        orientation: ToolOrientation::Home.in_base(robot, &frame),
-    };
-    let helix = Helix::new(0.1, 0.06, 1.0, 0.0, Handedness::Right, placement).unwrap();
-    let timing = TimeLaw::AxialSpeed(0.002)
-        .timing(&helix, Profile::Constant)
-        .unwrap();
+    let (helix, timing) = burnish::paper::default_helix(robot).unwrap();
     CartesianReference::new(robot, &helix, &timing, &NodeOptions::default(), 0.004).unwrap()
 }
 

@@ -15,11 +15,10 @@ mod browser;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use burnish::math::{Real, pose_from_xyz_rpy};
+use burnish::math::Real;
 use burnish::nodes::NodeOptions;
-use burnish::path::{Handedness, Helix, Path as _, Placement, ToolOrientation};
+use burnish::path::Path as _;
 use burnish::reference::CartesianReference;
-use burnish::timing::{Profile, TimeLaw};
 use burnish::trajectory::{State, Trajectory, sample_times};
 use burnish::{Joints, Robot};
 use burnish_report::html::{Figure, ReportData, Scene, SceneMethod, Section, Table, render};
@@ -74,15 +73,7 @@ fn hex(c: plotters::style::RGBColor) -> String {
 /// the interpolation methods.
 fn synthetic_report(method_names: [&str; 4]) -> ReportData {
     let robot = Robot::irb120();
-    let frame = pose_from_xyz_rpy([0.2, 0.3, 0.4], [0.0; 3]);
-    let placement = Placement {
-        base_from_workpiece: frame,
-        orientation: ToolOrientation::Home.in_base(&robot, &frame),
-    };
-    let helix = Helix::new(0.1, 0.06, 1.0, 0.0, Handedness::Right, placement).unwrap();
-    let timing = TimeLaw::AxialSpeed(0.002)
-        .timing(&helix, Profile::Constant)
-        .unwrap();
+    let (helix, timing) = burnish::paper::default_helix(&robot).unwrap();
     let reference =
         CartesianReference::new(&robot, &helix, &timing, &NodeOptions::default(), 0.004).unwrap();
     let (t0, t1) = (reference.start_time(), reference.end_time());

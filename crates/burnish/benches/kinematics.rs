@@ -158,18 +158,8 @@ fn bench(c: &mut Criterion) {
 /// The node states of the default experiment: 71 nodes, each IK + Jacobian + bias + two solves.
 fn bench_nodes(c: &mut Criterion) {
     use burnish::nodes::{NodeOptions, plan_nodes_into};
-    use burnish::path::{Handedness, Helix, Placement, ToolOrientation};
-    use burnish::timing::{Profile, TimeLaw};
     let robot = Robot::irb120();
-    let frame = burnish::math::pose_from_xyz_rpy([0.2, 0.3, 0.4], [0.0; 3]);
-    let placement = Placement {
-        base_from_workpiece: frame,
-        orientation: ToolOrientation::Home.in_base(&robot, &frame),
-    };
-    let helix = Helix::new(0.1, 0.06, 1.0, 0.0, Handedness::Right, placement).unwrap();
-    let timing = TimeLaw::AxialSpeed(0.002)
-        .timing(&helix, Profile::Constant)
-        .unwrap();
+    let (helix, timing) = burnish::paper::default_helix(&robot).unwrap();
     let options = NodeOptions::default();
     let mut nodes = Vec::with_capacity(options.count);
     c.bench_function("nodes/default-experiment-71", |b| {

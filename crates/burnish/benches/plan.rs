@@ -10,21 +10,11 @@ use burnish::Robot;
 use burnish::dynamics::{EnergyTrace, SensitivityOptions, evaluate, sensitivity};
 use burnish::experiment::{MethodKind, MethodOptions, Setting, compare};
 use burnish::nodes::{NodeOptions, plan_nodes};
-use burnish::path::{Handedness, Helix, Placement, ToolOrientation};
-use burnish::timing::{Profile, TimeLaw};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn bench(c: &mut Criterion) {
     let robot = Robot::irb120();
-    let frame = burnish::math::pose_from_xyz_rpy([0.2, 0.3, 0.4], [0.0; 3]);
-    let placement = Placement {
-        base_from_workpiece: frame,
-        orientation: ToolOrientation::Home.in_base(&robot, &frame),
-    };
-    let helix = Helix::new(0.1, 0.06, 1.0, 0.0, Handedness::Right, placement).unwrap();
-    let timing = TimeLaw::AxialSpeed(0.002)
-        .timing(&helix, Profile::Constant)
-        .unwrap();
+    let (helix, timing) = burnish::paper::default_helix(&robot).unwrap();
     let node_options = NodeOptions::default();
     let setting = Setting {
         robot: &robot,

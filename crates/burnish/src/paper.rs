@@ -1,7 +1,11 @@
 //! The paper's own numbers, and where Burnish departs from the paper (paper-notes.md), in one place
 //! so that the CLI, the summary and the report say the same thing.
 
-use crate::math::Real;
+use crate::error::Result;
+use crate::math::{Real, pose_from_xyz_rpy};
+use crate::path::{Handedness, Helix, Placement, ToolOrientation};
+use crate::robot::Robot;
+use crate::timing::{Profile, TimeLaw, Timing};
 
 /// The paper's default experiment (Section 3): helix radius [m].
 pub const HELIX_RADIUS_M: Real = 0.100;
@@ -93,3 +97,27 @@ pub const DEPARTURES: [Departure; 11] = [
         burnish: "a controller-style baseline: linear joint segments with parabolic blends (LSPB) through the same nodes at the same times",
     },
 ];
+
+/// The default experiment's path and timing for `robot`: the helix of Section 3 (r = 100 mm,
+/// p = 60 mm, one turn, counter-clockwise) in the Eq. 11 workpiece frame, the tool orientation of the
+/// robot's home pose, and 2 mm/s along the helix axis at a constant rate.
+///
+/// # Errors
+/// None for the built-in numbers; the `Result` is that of the constructors.
+pub fn default_helix(robot: &Robot) -> Result<(Helix, Timing)> {
+    let frame = pose_from_xyz_rpy(WORKPIECE_XYZ_M, [0.0; 3]);
+    let placement = Placement {
+        base_from_workpiece: frame,
+        orientation: ToolOrientation::Home.in_base(robot, &frame),
+    };
+    let helix = Helix::new(
+        HELIX_RADIUS_M,
+        HELIX_PITCH_M,
+        1.0,
+        0.0,
+        Handedness::Right,
+        placement,
+    )?;
+    let timing = TimeLaw::AxialSpeed(AXIAL_SPEED_M_S).timing(&helix, Profile::Constant)?;
+    Ok((helix, timing))
+}

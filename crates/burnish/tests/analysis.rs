@@ -1,24 +1,15 @@
 //! The Cartesian reference, TCP deviation and limit checks.
 
 use burnish::analysis::{LimitKind, check_limits, tcp_deviation};
-use burnish::math::pose_from_xyz_rpy;
 use burnish::nodes::NodeOptions;
-use burnish::path::{Handedness, Helix, Placement, ToolOrientation};
+use burnish::path::Helix;
 use burnish::reference::CartesianReference;
-use burnish::timing::{Profile, TimeLaw, Timing};
+use burnish::timing::Timing;
 use burnish::trajectory::{State, Trajectory, sample};
 use burnish::{Joints, Robot};
 
 fn paper(robot: &Robot) -> (Helix, Timing) {
-    let frame = pose_from_xyz_rpy([0.2, 0.3, 0.4], [0.0; 3]);
-    let placement = Placement {
-        base_from_workpiece: frame,
-        orientation: ToolOrientation::Home.in_base(robot, &frame),
-    };
-    let helix = Helix::new(0.1, 0.06, 1.0, 0.0, Handedness::Right, placement).unwrap();
-    let timing = TimeLaw::AxialSpeed(0.002)
-        .timing(&helix, Profile::Constant)
-        .unwrap();
+    let (helix, timing) = burnish::paper::default_helix(robot).unwrap();
     (helix, timing)
 }
 

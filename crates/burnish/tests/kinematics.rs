@@ -366,54 +366,7 @@ fn unreachable_and_non_finite_poses_give_no_solution_and_a_reason() {
 
 /// Another robot of the same structure, as a standard-DH table (ARTE's IRB120 table, irb120.md
 /// section 1.1): it must give the same FK as the MDH preset and an IK derived from its own table.
-const IRB120_DH: &str = r#"
-name = "IRB120 (standard DH)"
-convention = "dh"
-[[joint]]
-alpha_deg = -90.0
-a_mm = 0.0
-d_mm = 290.0
-min_deg = -165.0
-max_deg = 165.0
-max_speed_deg_s = 250.0
-[[joint]]
-alpha_deg = 0.0
-a_mm = 270.0
-d_mm = 0.0
-theta_offset_deg = -90.0
-min_deg = -110.0
-max_deg = 110.0
-max_speed_deg_s = 250.0
-[[joint]]
-alpha_deg = -90.0
-a_mm = 70.0
-d_mm = 0.0
-min_deg = -110.0
-max_deg = 70.0
-max_speed_deg_s = 250.0
-[[joint]]
-alpha_deg = 90.0
-a_mm = 0.0
-d_mm = 302.0
-min_deg = -160.0
-max_deg = 160.0
-max_speed_deg_s = 320.0
-[[joint]]
-alpha_deg = -90.0
-a_mm = 0.0
-d_mm = 0.0
-min_deg = -120.0
-max_deg = 120.0
-max_speed_deg_s = 320.0
-[[joint]]
-alpha_deg = 0.0
-a_mm = 0.0
-d_mm = 72.0
-theta_offset_deg = 180.0
-min_deg = -400.0
-max_deg = 400.0
-max_speed_deg_s = 420.0
-"#;
+const IRB120_DH: &str = include_str!("../robots/irb120-dh.toml");
 
 #[test]
 fn standard_dh_table_gives_the_same_robot() {

@@ -2,7 +2,7 @@
 //! nodes, with the velocity of each segment and zero acceleration (the true acceleration is impulses
 //! at the nodes).
 
-use super::{Interpolant, check_block, check_dim, check_out, check_times, segment, segment_from};
+use super::{Interpolant, Pieces, check_block, check_dim, check_times};
 use crate::error::Result;
 use crate::math::Real;
 
@@ -79,9 +79,7 @@ impl Linear {
     /// # Panics
     /// If `out.len() < dim`.
     pub fn eval(&self, t: Real, deriv: usize, out: &mut [Real]) {
-        check_out(out, self.dim);
-        let x = t.clamp(self.start_time(), self.end_time());
-        self.eval_in(segment(&self.t, x), x, deriv, &mut out[..self.dim]);
+        self.eval_at(t, deriv, out);
     }
 
     /// Derivatives `0..=max_deriv` at `t` [s] into `out[..(max_deriv + 1) * dim]`, order-major.
@@ -89,13 +87,7 @@ impl Linear {
     /// # Panics
     /// If `out` is shorter than `(max_deriv + 1) * dim`.
     pub fn eval_upto(&self, t: Real, max_deriv: usize, out: &mut [Real]) {
-        let dim = self.dim;
-        check_out(out, (max_deriv + 1).saturating_mul(dim));
-        let x = t.clamp(self.start_time(), self.end_time());
-        let i = segment(&self.t, x);
-        for d in 0..=max_deriv {
-            self.eval_in(i, x, d, &mut out[d * dim..(d + 1) * dim]);
-        }
+        self.eval_upto_at(t, max_deriv, out);
     }
 
     /// The `deriv`-th derivative at each of `times` [s] into `out[..times.len() * dim]`, time-major.
@@ -103,13 +95,7 @@ impl Linear {
     /// # Panics
     /// If `out` is shorter than `times.len() * dim`.
     pub fn eval_sorted(&self, times: &[Real], deriv: usize, out: &mut [Real]) {
-        check_out(out, times.len().saturating_mul(self.dim));
-        let mut i = 0;
-        for (&t, o) in times.iter().zip(out.chunks_exact_mut(self.dim)) {
-            let x = t.clamp(self.start_time(), self.end_time());
-            i = segment_from(&self.t, i, x);
-            self.eval_in(i, x, deriv, o);
-        }
+        self.eval_sorted_at(times, deriv, out);
     }
 
     #[inline(always)]
@@ -127,6 +113,19 @@ impl Linear {
                 _ => 0.0,
             };
         }
+    }
+}
+
+impl Pieces for Linear {
+    fn breaks(&self) -> &[Real] {
+        &self.t
+    }
+    fn channels(&self) -> usize {
+        self.dim
+    }
+    #[inline(always)]
+    fn eval_piece(&self, i: usize, x: Real, deriv: usize, out: &mut [Real]) {
+        self.eval_in(i, x, deriv, out);
     }
 }
 

@@ -16,7 +16,7 @@
 //! ([`Lspb::node_deviation_bound`]). It is C1; acceleration is piecewise constant (zero on the lines)
 //! and jumps at blend ends, so jerk is zero except for impulses there, which evaluation reports as 0.
 
-use super::{Interpolant, check_block, check_dim, check_out, check_times, segment, segment_from};
+use super::{Interpolant, Pieces, check_block, check_dim, check_times};
 use crate::error::{Error, Result};
 use crate::math::Real;
 
@@ -159,9 +159,7 @@ impl Lspb {
     /// # Panics
     /// If `out.len() < dim`.
     pub fn eval(&self, t: Real, deriv: usize, out: &mut [Real]) {
-        check_out(out, self.dim);
-        let x = t.clamp(self.start_time(), self.end_time());
-        self.eval_in(segment(&self.t, x), x, deriv, &mut out[..self.dim]);
+        self.eval_at(t, deriv, out);
     }
 
     /// Derivatives `0..=max_deriv` at `t` [s] into `out[..(max_deriv + 1) * dim]`, order-major.
@@ -169,13 +167,7 @@ impl Lspb {
     /// # Panics
     /// If `out` is shorter than `(max_deriv + 1) * dim`.
     pub fn eval_upto(&self, t: Real, max_deriv: usize, out: &mut [Real]) {
-        let dim = self.dim;
-        check_out(out, (max_deriv + 1).saturating_mul(dim));
-        let x = t.clamp(self.start_time(), self.end_time());
-        let i = segment(&self.t, x);
-        for d in 0..=max_deriv {
-            self.eval_in(i, x, d, &mut out[d * dim..(d + 1) * dim]);
-        }
+        self.eval_upto_at(t, max_deriv, out);
     }
 
     /// The `deriv`-th derivative at each of `times` [s] into `out[..times.len() * dim]`, time-major.
@@ -183,13 +175,7 @@ impl Lspb {
     /// # Panics
     /// If `out` is shorter than `times.len() * dim`.
     pub fn eval_sorted(&self, times: &[Real], deriv: usize, out: &mut [Real]) {
-        check_out(out, times.len().saturating_mul(self.dim));
-        let mut i = 0;
-        for (&t, o) in times.iter().zip(out.chunks_exact_mut(self.dim)) {
-            let x = t.clamp(self.start_time(), self.end_time());
-            i = segment_from(&self.t, i, x);
-            self.eval_in(i, x, deriv, o);
-        }
+        self.eval_sorted_at(times, deriv, out);
     }
 
     /// Evaluates on segment `i`: the blend around node `i` if `x` is in its second half, the blend
@@ -237,6 +223,19 @@ impl Lspb {
                 _ => a,
             };
         }
+    }
+}
+
+impl Pieces for Lspb {
+    fn breaks(&self) -> &[Real] {
+        &self.t
+    }
+    fn channels(&self) -> usize {
+        self.dim
+    }
+    #[inline(always)]
+    fn eval_piece(&self, i: usize, x: Real, deriv: usize, out: &mut [Real]) {
+        self.eval_in(i, x, deriv, out);
     }
 }
 

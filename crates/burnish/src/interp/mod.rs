@@ -267,6 +267,52 @@ pub(crate) fn segment_from(nodes: &[Real], hint: usize, x: Real) -> usize {
     segment(nodes, x)
 }
 
+/// Piecewise interpolants evaluated one node interval at a time (linear, LSPB, quintic): each type
+/// evaluates a piece, and the provided methods do the clamping, the piece search and the output
+/// layout of [`Interpolant`].
+pub(crate) trait Pieces {
+    /// The node times [s].
+    fn breaks(&self) -> &[Real];
+    /// Number of channels.
+    fn channels(&self) -> usize;
+    /// The `deriv`-th derivative on interval `i` at `x` (in range) into `out[..dim]`.
+    fn eval_piece(&self, i: usize, x: Real, deriv: usize, out: &mut [Real]);
+
+    /// [`Interpolant::eval`].
+    #[inline]
+    fn eval_at(&self, t: Real, deriv: usize, out: &mut [Real]) {
+        let (b, dim) = (self.breaks(), self.channels());
+        check_out(out, dim);
+        let x = t.clamp(b[0], b[b.len() - 1]);
+        self.eval_piece(segment(b, x), x, deriv, &mut out[..dim]);
+    }
+
+    /// [`Interpolant::eval_upto`].
+    #[inline]
+    fn eval_upto_at(&self, t: Real, max_deriv: usize, out: &mut [Real]) {
+        let (b, dim) = (self.breaks(), self.channels());
+        check_out(out, (max_deriv + 1).saturating_mul(dim));
+        let x = t.clamp(b[0], b[b.len() - 1]);
+        let i = segment(b, x);
+        for d in 0..=max_deriv {
+            self.eval_piece(i, x, d, &mut out[d * dim..(d + 1) * dim]);
+        }
+    }
+
+    /// [`Interpolant::eval_sorted`]: walks the intervals forward for sorted times.
+    #[inline]
+    fn eval_sorted_at(&self, times: &[Real], deriv: usize, out: &mut [Real]) {
+        let (b, dim) = (self.breaks(), self.channels());
+        check_out(out, times.len().saturating_mul(dim));
+        let mut i = 0;
+        for (&t, o) in times.iter().zip(out.chunks_exact_mut(dim)) {
+            let x = t.clamp(b[0], b[b.len() - 1]);
+            i = segment_from(b, i, x);
+            self.eval_piece(i, x, deriv, o);
+        }
+    }
+}
+
 /// Checks an output slice length (a caller bug, so a panic with a clear message).
 #[inline(always)]
 #[track_caller]
