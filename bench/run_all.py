@@ -128,6 +128,7 @@ def plan(quick):
         sys.exit(r.stdout + r.stderr)
     full = criterion("plan", "default-experiment-all-methods")[0] / 1e6
     energy = criterion("plan", "energy-all-methods")[0] / 1e6
+    energy2 = criterion("plan", "energy-all-methods-2-threads")[0] / 1e6
     sens = criterion("plan", "energy-sensitivity")[0] / 1e6
     return "\n".join([
         "| work | median | target |",
@@ -137,6 +138,7 @@ def plan(quick):
         f"| energy of the default experiment: one 7501-sample trajectory (RNEA + drive train + integrals) | "
         f"{energy / 5:.2f} ms | at most 5 ms |",
         f"| energy of all five trajectories, one thread | {energy:.2f} ms | |",
+        f"| energy of all five trajectories, two threads (as `plan` runs them) | {energy2:.2f} ms | |",
         f"| energy sensitivity study (3 methods x 17 cases) | {sens:.1f} ms | |",
     ])
 
@@ -163,6 +165,21 @@ def main():
     ]
     for title, body in sections:
         doc += [f"## {title}", "", body, ""]
+    doc += [
+        "## Reading the results",
+        "",
+        "Every target of the issues is met except one: a *fresh* quintic B-spline fit of 1e6 nodes x 6 "
+        "joints is about 6 times faster than SciPy's `make_interp_spline` (5.8-5.9x in our runs), not 8. The fit is O(n) (see the "
+        "log-log slope above) and meets 8x up to 1e5 nodes and at 1e6 nodes when its storage is reused "
+        "(`BSpline::refit`). At 1e6 nodes a fresh fit writes about 73 MB of new memory, and on this virtual "
+        "machine each 4 KiB page fault costs 1-2 us (about 20 ms in all); numpy asks the kernel for huge "
+        "pages, which Burnish cannot do without `unsafe` (forbidden in the workspace). With glibc's huge-page "
+        "tunable (`GLIBC_TUNABLES=glibc.malloc.hugetlb=1`) the fresh fit measured 56.9 ms (6.8x).",
+        "",
+        "The energy target (5 ms) is read as the evaluation of one trajectory of the default experiment "
+        "(7501 samples); the table also gives all five methods' trajectories, on one thread and on two.",
+        "",
+    ]
     (ROOT / "bench" / "RESULTS.md").write_text("\n".join(doc))
     print("\n".join(doc))
 

@@ -41,6 +41,25 @@ fn bench(c: &mut Criterion) {
             }
         })
     });
+    g.bench_function("energy-all-methods-2-threads", |b| {
+        b.iter(|| {
+            std::thread::scope(|scope| {
+                let (first, second) = results.split_at(results.len() / 2);
+                let robot = &robot;
+                let h = scope.spawn(move || {
+                    let mut trace = EnergyTrace::new();
+                    for m in first {
+                        black_box(evaluate(robot, &m.samples, &mut trace).unwrap());
+                    }
+                });
+                let mut trace = EnergyTrace::new();
+                for m in second {
+                    black_box(evaluate(robot, &m.samples, &mut trace).unwrap());
+                }
+                h.join().unwrap();
+            })
+        })
+    });
     let paper: Vec<(&str, &burnish::Samples)> = results
         .iter()
         .filter(|m| m.kind().in_paper_energy_comparison())
