@@ -216,13 +216,9 @@ pub fn rigid_torques(robot: &Robot, samples: &Samples, trace: &mut EnergyTrace) 
     Ok(())
 }
 
-/// Only the total electrical energy [J] of the drives along `samples`, from the rigid-body torques in
-/// `trace` (from [`rigid_torques`]): what a study that compares energies under many drive-train
-/// variants needs, without filling the per-sample trace. Equal to [`apply_drives`]'s `energy_j`.
-///
-/// # Errors
-/// As [`apply_drives`].
-pub fn drive_energy(drives: &[Drive; DOF], samples: &Samples, trace: &EnergyTrace) -> Result<Real> {
+/// Checks the drives and that `trace` holds the rigid-body torques of `samples` (from
+/// [`rigid_torques`]), for the two drive-train passes.
+fn check_drive_inputs(drives: &[Drive; DOF], samples: &Samples, trace: &EnergyTrace) -> Result<()> {
     for (i, d) in drives.iter().enumerate() {
         d.validate(&format!("joint[{}].drive", i + 1))?;
     }
@@ -233,6 +229,18 @@ pub fn drive_energy(drives: &[Drive; DOF], samples: &Samples, trace: &EnergyTrac
             "does not hold the rigid-body torques of these samples (call rigid_torques first)",
         ));
     }
+    Ok(())
+}
+
+/// Only the total electrical energy [J] of the drives along `samples`, from the rigid-body torques in
+/// `trace` (from [`rigid_torques`]): what a study that compares energies under many drive-train
+/// variants needs, without filling the per-sample trace. Equal to [`apply_drives`]'s `energy_j`.
+///
+/// # Errors
+/// As [`apply_drives`].
+pub fn drive_energy(drives: &[Drive; DOF], samples: &Samples, trace: &EnergyTrace) -> Result<Real> {
+    check_drive_inputs(drives, samples, trace)?;
+    let n = samples.len();
     let power = |k: usize| -> Real {
         let (qd, qdd, tau) = (&samples.qd[k], &samples.qdd[k], &trace.rigid_torque[k]);
         (0..DOF)
@@ -261,16 +269,8 @@ pub fn apply_drives(
     samples: &Samples,
     trace: &mut EnergyTrace,
 ) -> Result<EnergySummary> {
-    for (i, d) in drives.iter().enumerate() {
-        d.validate(&format!("joint[{}].drive", i + 1))?;
-    }
+    check_drive_inputs(drives, samples, trace)?;
     let n = samples.len();
-    if trace.rigid_torque.len() != n || n < 2 || trace.t.first() != samples.t.first() {
-        return Err(Error::invalid(
-            "energy trace",
-            "does not hold the rigid-body torques of these samples (call rigid_torques first)",
-        ));
-    }
     let mut max_torque = Joints::zeros();
     let mut peak = Real::NEG_INFINITY;
     for k in 0..n {
