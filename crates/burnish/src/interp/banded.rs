@@ -36,6 +36,9 @@
 //! # Ok::<(), burnish::Error>(())
 //! ```
 
+use std::sync::mpsc::Receiver;
+use std::thread::Scope;
+
 use crate::error::{Error, Result};
 use crate::math::Real;
 
@@ -515,6 +518,18 @@ impl BandWorkspace {
     }
 }
 
+impl BandWorkspace {
+    /// Storage for the two-super-diagonal rows of `U` of [`Penta`], `n` of them (contents
+    /// unspecified: every row is written before it is read). Fresh storage comes zeroed from the
+    /// allocator, its pages untouched.
+    pub(crate) fn pairs(&mut self, n: usize) -> &mut [[Real; 2]] {
+        if self.u.len() < 2 * n {
+            self.u = vec![0.0; 2 * n];
+        }
+        self.u[..2 * n].as_chunks_mut::<2>().0
+    }
+}
+
 /// The rows of a band matrix, produced in order for [`solve_by_rows`].
 pub trait BandRows {
     /// Writes the non-zeros of row `i` into `buf` (zeroed beforehand), `buf[e] = A(i, f + e)`, and
@@ -827,6 +842,366 @@ fn stream_kernel<const KL: usize, const KU: usize, R: RhsWindow>(
         ));
     }
     Ok(())
+}
+
+/// Rows per chunk of [`OutRows`]: 1024 rows of 6 channels are 12 pages of coefficients.
+const CHUNK_SHIFT: usize = 10;
+pub(crate) const CHUNK_ROWS: usize = 1 << CHUNK_SHIFT;
+
+/// A pair of chunks of [`OutRows`]: solution rows and the matching rows of `U`.
+type ChunkPair<'a, const D: usize> = (&'a mut [[Real; D]], &'a mut [[Real; 2]]);
+
+/// The output storage of [`Penta`], `n` rows of the solution (`D` values) and of the unit upper
+/// factor (its first two super-diagonals), handed over in chunks of [`CHUNK_ROWS`] rows.
+///
+/// The chunks are either all present from the start ([`OutRows::new`]) or arrive in order from a
+/// helper thread that touches every page of them first ([`OutRows::prefaulted`]). On a fresh
+/// allocation of a large fit the first write to each 4 KiB page is a page fault that costs about
+/// as much as computing the rows on it; the helper takes those faults on the other core while the
+/// elimination runs.
+pub(crate) struct OutRows<'a, const D: usize> {
+    chunks: Vec<ChunkPair<'a, D>>,
+    feed: Option<Receiver<ChunkPair<'a, D>>>,
+}
+
+impl<'a, const D: usize> OutRows<'a, D> {
+    /// All chunks present (storage already in use, or small).
+    pub(crate) fn new(b: &'a mut [[Real; D]], u: &'a mut [[Real; 2]]) -> Self {
+        OutRows {
+            chunks: b
+                .chunks_mut(CHUNK_ROWS)
+                .zip(u.chunks_mut(CHUNK_ROWS))
+                .collect(),
+            feed: None,
+        }
+    }
+
+    /// The chunks pre-faulted by a thread spawned in `scope`, in order, ahead of their use. After
+    /// handing over chunk `c` of `count`, the thread calls `side(c, count)`: other work for the
+    /// same core, spread evenly over the solve.
+    pub(crate) fn prefaulted<'s>(
+        scope: &'s Scope<'s, '_>,
+        b: &'a mut [[Real; D]],
+        u: &'a mut [[Real; 2]],
+        mut side: impl FnMut(usize, usize) + Send + 'a,
+    ) -> Self
+    where
+        'a: 's,
+    {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let count = b.len().div_ceil(CHUNK_ROWS);
+        scope.spawn(move || {
+            for (c, pair) in b
+                .chunks_mut(CHUNK_ROWS)
+                .zip(u.chunks_mut(CHUNK_ROWS))
+                .enumerate()
+            {
+                // One write per page maps it; the values are overwritten before they are read.
+                for page in pair.0.as_flattened_mut().chunks_mut(512) {
+                    page[0] = 0.0;
+                }
+                for page in pair.1.as_flattened_mut().chunks_mut(512) {
+                    page[0] = 0.0;
+                }
+                // The solver has stopped early (an error): nothing more to do.
+                if tx.send(pair).is_err() {
+                    return;
+                }
+                side(c, count);
+            }
+        });
+        OutRows {
+            chunks: Vec::with_capacity(count),
+            feed: Some(rx),
+        }
+    }
+
+    /// Solution row `j` and `U` row `j`.
+    #[inline(always)]
+    fn row(&mut self, j: usize) -> (&mut [Real; D], &mut [Real; 2]) {
+        let c = j >> CHUNK_SHIFT;
+        if c >= self.chunks.len() {
+            self.pull(c);
+        }
+        let (b, u) = &mut self.chunks[c];
+        let i = j & (CHUNK_ROWS - 1);
+        (&mut b[i], &mut u[i])
+    }
+
+    /// Waits for the chunks up to `c` from the helper thread.
+    #[cold]
+    #[inline(never)]
+    fn pull(&mut self, c: usize) {
+        while self.chunks.len() <= c {
+            // The helper sends every chunk before it ends, and `row` is only called for rows that
+            // exist, so the feed cannot run dry here.
+            let pair = self
+                .feed
+                .as_ref()
+                .and_then(|rx| rx.recv().ok())
+                .expect("the pre-fault thread delivers every chunk");
+            self.chunks.push(pair);
+        }
+    }
+}
+
+/// The streaming solver of [`solve_by_rows_in`] specialised to `KL = KU = 2` (the quintic B-spline's
+/// collocation matrix) and `D` right-hand sides, driven step by step by the caller so that the rows
+/// can be computed a block at a time outside it.
+///
+/// The same algorithm and the same pivots as [`stream_kernel`], with a fast path for the case that
+/// dominates a long collocation system: no row interchange at this step and no fill-in in the
+/// window (the pivot row has no entry beyond `KU` super-diagonals, the next row none beyond
+/// `KU + 1`). There the step is the textbook no-pivoting update; any other step takes the general
+/// path, which handles interchanges and fill-in exactly as `stream_kernel` does. `U` is kept as two
+/// super-diagonals per row, plus the rare rows with fill-in beyond them in a short list.
+pub(crate) struct Penta<'a, const D: usize> {
+    /// Window rows 0..=2: columns `j..j + 5` of the candidate rows at step `j`.
+    w: [[Real; 5]; 3],
+    /// Their right-hand sides.
+    r: [[Real; D]; 3],
+    /// Largest magnitude of `A` seen in each window column (see `stream_kernel`).
+    cmax: [Real; 5],
+    /// No fill-in in the window: `w[0][3] = w[0][4] = w[1][4] = 0`.
+    regular: bool,
+    n: usize,
+    out: OutRows<'a, D>,
+    /// `(j, [U(j, j + 3), U(j, j + 4)] / U(j, j))` for the rows of `U` wider than two.
+    wide: Vec<(usize, [Real; 2])>,
+}
+
+impl<'a, const D: usize> Penta<'a, D> {
+    /// Window width: `KL + KU + 1`.
+    const RW: usize = 5;
+
+    /// A solver for an `n x n` system (`n >= 3`) whose solution and factor go to `out`.
+    pub(crate) fn new(n: usize, out: OutRows<'a, D>) -> Result<Self> {
+        if n < 3 {
+            return Err(Error::invalid(
+                "band matrix",
+                format!("the specialised solver needs at least 3 rows, got {n}"),
+            ));
+        }
+        Ok(Penta {
+            w: [[0.0; 5]; 3],
+            r: [[0.0; D]; 3],
+            cmax: [0.0; 5],
+            regular: true,
+            n,
+            out,
+            // Interchanges happen near the end conditions, a few per fit.
+            wide: Vec::with_capacity(16),
+        })
+    }
+
+    /// Loads row `q` of `A` (`buf[e] = A(q, f + e)`, first column `f`) and its right-hand side into
+    /// the empty window position `pos` at step `step` (position `pos` holds row `step + pos`).
+    pub(crate) fn load(
+        &mut self,
+        pos: usize,
+        step: usize,
+        q: usize,
+        f: usize,
+        buf: &[Real; STREAM_WIDTH],
+        rhs: &[Real; D],
+    ) -> Result<()> {
+        let lim = (q + 3).min(self.n) - step;
+        if f + 2 < q || f < step || f - step >= lim {
+            return Err(outside_band(q, f));
+        }
+        let o = f - step;
+        if let Some(e) = (lim - o..STREAM_WIDTH).find(|&e| buf[e] != 0.0) {
+            return Err(outside_band(q, f + e));
+        }
+        for c in 0..Self::RW {
+            let v = if c >= o { buf[c - o] } else { 0.0 };
+            self.w[pos][c] = v;
+            if v.abs() > self.cmax[c] {
+                self.cmax[c] = v.abs();
+            }
+        }
+        self.r[pos] = *rhs;
+        self.regular = self.w[0][3] == 0.0 && self.w[0][4] == 0.0 && self.w[1][4] == 0.0;
+        Ok(())
+    }
+
+    /// Step `j` (`j + 3 < n`, so all three window rows are candidates), then loads the next row, an
+    /// interior one whose first column is `j + 1` (`row[e] = A(j + 3, j + 1 + e)`) with right-hand
+    /// side `rhs`.
+    #[inline(always)]
+    pub(crate) fn step_load(&mut self, j: usize, row: &[Real; 5], rhs: &[Real; D]) -> Result<()> {
+        let p = self.w[0][0];
+        let a = p.abs();
+        // NaN and infinity fail the last two tests and go to the general path, which reports them.
+        if self.regular
+            && self.w[1][0].abs() <= a
+            && self.w[2][0].abs() <= a
+            && a > SINGULAR_PIVOT_TOL * self.cmax[0]
+            && a < Real::INFINITY
+        {
+            let inv = 1.0 / p;
+            let [_, a1, a2, _, _] = self.w[0];
+            let [b0, b1, b2, b3, _] = self.w[1];
+            let [c0, c1, c2, c3, c4] = self.w[2];
+            // The products are formed before the reciprocal is known: only one multiplication
+            // and one subtraction follow the division on the path to the next pivot.
+            self.w = [
+                [b1 - (b0 * a1) * inv, b2 - (b0 * a2) * inv, b3, 0.0, 0.0],
+                [c1 - (c0 * a1) * inv, c2 - (c0 * a2) * inv, c3, c4, 0.0],
+                *row,
+            ];
+            let f1 = b0 * inv;
+            let f2 = c0 * inv;
+            let (x, u) = self.out.row(j);
+            *u = [a1 * inv, a2 * inv];
+            let [r0, r1, r2] = self.r;
+            let mut n0 = [0.0; D];
+            let mut n1 = [0.0; D];
+            for c in 0..D {
+                x[c] = r0[c] * inv;
+                n0[c] = r1[c] - f1 * r0[c];
+                n1[c] = r2[c] - f2 * r0[c];
+            }
+            self.r = [n0, n1, *rhs];
+            let m = &mut self.cmax;
+            *m = [
+                m[1].max(row[0].abs()),
+                m[2].max(row[1].abs()),
+                m[3].max(row[2].abs()),
+                m[4].max(row[3].abs()),
+                row[4].abs(),
+            ];
+            Ok(())
+        } else {
+            self.step(j)?;
+            let mut buf = [0.0; STREAM_WIDTH];
+            buf[..5].copy_from_slice(row);
+            self.load(2, j + 1, j + 3, j + 1, &buf, rhs)
+        }
+    }
+
+    /// Step `j` by the general path (row interchanges, fill-in, fewer than three candidates near the
+    /// end), leaving window position 2 empty.
+    #[inline(never)]
+    pub(crate) fn step(&mut self, j: usize) -> Result<()> {
+        let km = 2.min(self.n - 1 - j);
+        let mut p = 0;
+        let mut best = self.w[0][0].abs();
+        for i in 1..=km {
+            let v = self.w[i][0].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if p != 0 {
+            self.w.swap(0, p);
+            self.r.swap(0, p);
+        }
+        let pivot = self.w[0][0];
+        if !(pivot.is_finite() && pivot.abs() > SINGULAR_PIVOT_TOL * self.cmax[0]) {
+            return Err(singular(j, pivot, self.cmax[0]));
+        }
+        let inv = 1.0 / pivot;
+        let top = self.w[0];
+        let rtop = self.r[0];
+        for i in 1..=km {
+            let f = self.w[i][0] * inv;
+            if f != 0.0 {
+                for e in 1..Self::RW {
+                    self.w[i][e] -= f * top[e];
+                }
+                for c in 0..D {
+                    self.r[i][c] -= f * rtop[c];
+                }
+            }
+        }
+        let (x, u) = self.out.row(j);
+        for c in 0..D {
+            x[c] = rtop[c] * inv;
+        }
+        *u = [top[1] * inv, top[2] * inv];
+        if top[3] != 0.0 || top[4] != 0.0 {
+            self.wide.push((j, [top[3] * inv, top[4] * inv]));
+        }
+        // Slide by one column; position 2 becomes empty.
+        for i in 0..2 {
+            for e in 0..Self::RW - 1 {
+                self.w[i][e] = self.w[i + 1][e + 1];
+            }
+            self.w[i][Self::RW - 1] = 0.0;
+        }
+        self.w[2] = [0.0; 5];
+        self.r = [self.r[1], self.r[2], [0.0; D]];
+        for e in 0..Self::RW - 1 {
+            self.cmax[e] = self.cmax[e + 1];
+        }
+        self.cmax[Self::RW - 1] = 0.0;
+        self.regular = self.w[0][3] == 0.0 && self.w[0][4] == 0.0 && self.w[1][4] == 0.0;
+        Ok(())
+    }
+
+    /// Back substitution after all `n` steps,
+    /// `x_j = b_j / U(j, j) - sum_e (U(j, j + e) / U(j, j)) x_{j+e}`, in place; errors if the
+    /// solution is not finite.
+    pub(crate) fn finish(self) -> Result<()> {
+        let Penta {
+            out, mut wide, n, ..
+        } = self;
+        debug_assert!(out.feed.is_none() || out.chunks.len() == n.div_ceil(CHUNK_ROWS));
+        let mut probe = [0.0; D];
+        // x_{j+1} and x_{j+2}, carried in registers; the rare wide rows read x_{j+3} and x_{j+4}
+        // back from the solution (this chunk, or the one after it).
+        let (mut x1, mut x2) = ([0.0; D], [0.0; D]);
+        // A row index no row has, once the list is exhausted.
+        const NONE: (usize, [Real; 2]) = (usize::MAX, [0.0; 2]);
+        let mut next_wide = wide.pop().unwrap_or(NONE);
+        let mut later: &[[Real; D]] = &[];
+        let mut j = n;
+        for (b, u) in out.chunks.into_iter().rev() {
+            let u = &u[..b.len()];
+            for i in (0..b.len()).rev() {
+                j -= 1;
+                let [u0, u1] = u[i];
+                let mut acc = b[i];
+                // x_{j+2} first: only the last product waits for x_{j+1}.
+                for c in 0..D {
+                    acc[c] = (acc[c] - u1 * x2[c]) - u0 * x1[c];
+                }
+                if j == next_wide.0 {
+                    let e = next_wide.1;
+                    let pick = |k: usize| {
+                        if k < b.len() {
+                            b[k]
+                        } else {
+                            later.get(k - b.len()).copied().unwrap_or([0.0; D])
+                        }
+                    };
+                    let (x3, x4) = (pick(i + 3), pick(i + 4));
+                    for c in 0..D {
+                        acc[c] -= e[0] * x3[c] + e[1] * x4[c];
+                    }
+                    next_wide = wide.pop().unwrap_or(NONE);
+                }
+                for c in 0..D {
+                    // x * 0 is zero for finite x and NaN otherwise: a branch-free test.
+                    probe[c] += acc[c] * 0.0;
+                }
+                b[i] = acc;
+                (x1, x2) = (acc, x1);
+            }
+            later = b;
+        }
+        if probe.iter().all(|&p| p == 0.0) {
+            Ok(())
+        } else {
+            Err(Error::invalid(
+                "band matrix",
+                "the solution is not finite: a right-hand side is not finite, or the system is too \
+                 ill-conditioned",
+            ))
+        }
+    }
 }
 
 /// Loads row `q` of `A` into a (zeroed) window position whose first column is `step`, and records the

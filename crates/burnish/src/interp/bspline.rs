@@ -31,7 +31,9 @@
 //! `t_i = t_{i+k}` (a simple knot) the basis function `B_{i+k}` starting there is exactly zero, and the
 //! end rows only involve the first (last) `d + 1` basis functions.
 
-use super::banded::{BandRows, BandWorkspace, STREAM_WIDTH, solve_by_rows_in};
+use super::banded::{
+    BandRows, BandWorkspace, CHUNK_ROWS, OutRows, Penta, STREAM_WIDTH, solve_by_rows_in,
+};
 use super::{
     Interpolant, check_block, check_dim, check_out, check_shape, check_times, segment, segment_from,
 };
@@ -156,7 +158,7 @@ impl BSpline {
             degree: deg,
             dim,
         };
-        spline.fit(&mut BandWorkspace::default(), t, y, start, end)?;
+        spline.fit(&mut BandWorkspace::default(), t, y, start, end, true)?;
         Ok(spline)
     }
 
@@ -182,7 +184,7 @@ impl BSpline {
         let m = t.len() - 1 + self.degree();
         // Stale values are fine: every row is written before it is read.
         self.coefs.resize(m * self.dim, 0.0);
-        self.fit(ws, t, y, start, end)
+        self.fit(ws, t, y, start, end, false)
     }
 
     /// Fills the knots and solves for the coefficients (`self.coefs` already has its final length).
@@ -193,12 +195,28 @@ impl BSpline {
         y: &[Real],
         start: &[Real],
         end: &[Real],
+        fresh: bool,
     ) -> Result<()> {
-        match self.degree {
-            Degree::Cubic => fit::<3, 1>(self, ws, t, y, start, end),
-            Degree::Quintic => fit::<5, 2>(self, ws, t, y, start, end),
-            Degree::Septic => fit::<7, 3>(self, ws, t, y, start, end),
+        let solved = match (self.degree, self.dim) {
+            (Degree::Cubic, _) => fit::<3, 1>(self, ws, t, y, start, end),
+            (Degree::Quintic, 1) => fit5::<1>(self, ws, t, y, start, end, fresh),
+            (Degree::Quintic, 2) => fit5::<2>(self, ws, t, y, start, end, fresh),
+            (Degree::Quintic, 3) => fit5::<3>(self, ws, t, y, start, end, fresh),
+            (Degree::Quintic, 6) => fit5::<6>(self, ws, t, y, start, end, fresh),
+            (Degree::Quintic, 7) => fit5::<7>(self, ws, t, y, start, end, fresh),
+            (Degree::Quintic, _) => fit::<5, 2>(self, ws, t, y, start, end),
+            (Degree::Septic, _) => fit::<7, 3>(self, ws, t, y, start, end),
+        };
+        if let Err(e) = solved {
+            // A non-finite value is the likely cause; otherwise the node spacing is to blame.
+            check_block("y", y, t.len(), self.dim, "node", 0)?;
+            let k = self.degree();
+            return Err(Error::invalid(
+                "t",
+                format!("the degree-{k} B-spline collocation system cannot be solved ({e})"),
+            ));
         }
+        Ok(())
     }
 
     /// The knot vector [s]: `t_0` and `t_n` repeated `k + 1` times, the interior node times once each.
@@ -425,11 +443,7 @@ fn fit<const K: usize, const R: usize>(
     let m = n + K;
     let dim = s.dim;
     debug_assert_eq!(s.coefs.len(), m * dim);
-    let (t0, tn) = (t[0], t[n]);
-    s.knots.clear();
-    s.knots.extend(std::iter::repeat_n(t0, K + 1));
-    s.knots.extend_from_slice(&t[1..n]);
-    s.knots.extend(std::iter::repeat_n(tn, K + 1));
+    fill_knots::<K>(&mut s.knots, t);
 
     // The right-hand sides (start derivatives, node values, end derivatives, in equation order) are
     // produced by the row producer as the elimination reaches them, and solved in place: they become
@@ -442,15 +456,253 @@ fn fit<const K: usize, const R: usize>(
         end,
         gaps: GapTable::new(),
     };
-    if let Err(e) = solve_by_rows_in::<R, R>(ws, m, &mut s.coefs, dim, rows) {
-        // A non-finite value is the likely cause; otherwise the node spacing is to blame.
-        check_block("y", y, n + 1, dim, "node", 0)?;
-        return Err(Error::invalid(
-            "t",
-            format!("the degree-{K} B-spline collocation system cannot be solved ({e})"),
-        ));
+    solve_by_rows_in::<R, R>(ws, m, &mut s.coefs, dim, rows)
+}
+
+/// Interior nodes per block of collocation rows in the quintic fit: the block's rows and gaps stay
+/// in L1 (9 x 260 x 8 B = 19 KiB).
+const ROW_BLOCK: usize = 256;
+
+/// Fresh output storage of at least this many bytes (coefficients and factor) is pre-faulted by a
+/// helper thread ([`OutRows::prefaulted`]): below it the page faults cost less than the thread.
+const PREFAULT_BYTES: usize = 4 << 20;
+
+/// The quintic fit (`K = 5`, `R = 2`) for `D` channels: [`fit`]'s system and pivots, with the
+/// interior collocation rows computed a block at a time ([`KnotRows`]) and eliminated by the
+/// specialised solver [`Penta`].
+///
+/// With `fresh` set (the storage of `s` and `ws` was just allocated and never touched) and a large
+/// system, a helper thread pre-faults the output storage while the elimination runs and fills the
+/// knot vector, which the elimination does not read: on 1e6 nodes the page faults of fresh memory
+/// would otherwise cost about half as much as the arithmetic.
+fn fit5<const D: usize>(
+    s: &mut BSpline,
+    ws: &mut BandWorkspace,
+    t: &[Real],
+    y: &[Real],
+    start: &[Real],
+    end: &[Real],
+    fresh: bool,
+) -> Result<()> {
+    const K: usize = 5;
+    let m = t.len() - 1 + K;
+    debug_assert_eq!(s.dim, D);
+    let prefault = fresh
+        && m * (D + 2) * size_of::<Real>() >= PREFAULT_BYTES
+        && std::thread::available_parallelism().is_ok_and(|p| p.get() > 1);
+    let (b, _) = s.coefs.as_chunks_mut::<D>();
+    let u = ws.pairs(m);
+    if prefault {
+        // Zeroed by the allocator, its pages untouched until the helper writes them.
+        s.knots = vec![0.0; m + K + 1];
+        let knots = &mut s.knots[..];
+        // One piece per chunk of the output, so that the helper stays ahead of the elimination.
+        let per = knots.len().div_ceil(m.div_ceil(CHUNK_ROWS));
+        let mut pieces = knots.chunks_mut(per).enumerate();
+        std::thread::scope(|scope| {
+            let side = move |_c: usize, _count: usize| {
+                if let Some((k, piece)) = pieces.next() {
+                    fill_knots_at::<K>(piece, k * per, t);
+                }
+            };
+            let out = OutRows::prefaulted(scope, b, u, side);
+            solve5(t, y, start, end, out)
+        })
+    } else {
+        fill_knots::<K>(&mut s.knots, t);
+        solve5(t, y, start, end, OutRows::new(b, u))
     }
-    Ok(())
+}
+
+/// `piece[e]` = knot `first + e` of the clamped degree-`K` knot vector on the node times `t`:
+/// `t[clamp(first + e - K, 0, n)]`.
+fn fill_knots_at<const K: usize>(piece: &mut [Real], first: usize, t: &[Real]) {
+    let n = t.len() - 1;
+    for (e, k) in piece.iter_mut().enumerate() {
+        *k = t[(first + e).saturating_sub(K).min(n)];
+    }
+}
+
+/// The elimination of [`fit5`]. It reads the node times, not the knot vector (the helper thread of
+/// [`fit5`] may still be writing it): the interior rows come from windows of `t` clamped at its
+/// ends, and the rows of the end conditions from small knot vectors of their own.
+fn solve5<const D: usize>(
+    t: &[Real],
+    y: &[Real],
+    start: &[Real],
+    end: &[Real],
+    out: OutRows<'_, D>,
+) -> Result<()> {
+    const K: usize = 5;
+    const R: usize = 2;
+    let n = t.len() - 1;
+    let m = n + K;
+    let (ys, _) = y.as_chunks::<D>();
+    // The end rows only involve the first (last) K + 1 nodes: the same rows of the collocation
+    // system on those nodes alone, whose columns are offset by `shift` at the end.
+    let ne = n.min(K);
+    let shift = n - ne;
+    let mut head_knots = Vec::with_capacity(2 * K + ne + 1);
+    fill_knots::<K>(&mut head_knots, &t[..=ne]);
+    let mut tail_knots = Vec::with_capacity(2 * K + ne + 1);
+    fill_knots::<K>(&mut tail_knots, &t[shift..]);
+    let mut head = CollocationRows::<K, R> {
+        knots: &head_knots,
+        t: &t[..=ne],
+        y: &y[..(ne + 1) * D],
+        start,
+        end,
+        gaps: GapTable::new(),
+    };
+    let mut tail = CollocationRows::<K, R> {
+        knots: &tail_knots,
+        t: &t[shift..],
+        y: &y[shift * D..],
+        start,
+        end,
+        gaps: GapTable::new(),
+    };
+    let mut pe = Penta::<D>::new(m, out)?;
+    let mut rhs = [0.0; D];
+    for q in 0..=R {
+        let mut buf = [0.0; STREAM_WIDTH];
+        let f = head.row(q, &mut buf);
+        head.rhs(q, &mut rhs);
+        pe.load(q, 0, q, f, &buf, &rhs)?;
+    }
+    // Steps 0..n-1 load the interior rows R + i, i = 1..n-1 (node i), a block at a time.
+    let mut block = KnotRows::new();
+    let mut i0 = 1;
+    while i0 < n {
+        let len = ROW_BLOCK.min(n - i0);
+        block.fill(t, i0, len);
+        for (s, yi) in ys[i0..i0 + len].iter().enumerate() {
+            let row = [
+                block.b[0][s],
+                block.b[1][s],
+                block.b[2][s],
+                block.b[3][s],
+                block.b[4][s],
+            ];
+            pe.step_load(i0 + s - 1, &row, yi)?;
+        }
+        i0 += len;
+    }
+    // The last steps, loading the end rows (value at t_n, end derivatives).
+    for j in n.saturating_sub(1)..m {
+        pe.step(j)?;
+        let q = j + 1 + R;
+        if q < m {
+            let mut buf = [0.0; STREAM_WIDTH];
+            let f = tail.row(q - shift, &mut buf) + shift;
+            tail.rhs(q - shift, &mut rhs);
+            pe.load(R, j + 1, q, f, &buf, &rhs)?;
+        }
+    }
+    pe.finish()
+}
+
+/// The non-zero quintic basis values at a block of interior nodes: `b[r][s] = B_{i+r}(t_i)`,
+/// `r = 0..5`, for node `i = i0 + s`.
+struct KnotRows {
+    b: [[Real; ROW_BLOCK]; 5],
+    /// `g[p - 2][a] = 1 / (kw[a + p] - kw[a])`, `p = 2..=5`, on the knot window `kw`.
+    g: [[Real; ROW_BLOCK + 4]; 4],
+    /// The knot window of a block that touches the repeated end knots.
+    edge: [Real; ROW_BLOCK + 9],
+}
+
+impl KnotRows {
+    fn new() -> Box<KnotRows> {
+        Box::new(KnotRows {
+            b: [[0.0; ROW_BLOCK]; 5],
+            g: [[0.0; ROW_BLOCK + 4]; 4],
+            edge: [0.0; ROW_BLOCK + 9],
+        })
+    }
+
+    /// Fills the rows of the interior nodes `i0..i0 + len` (`1 <= i0`, `i0 + len <= n`,
+    /// `len <= ROW_BLOCK`) of the clamped quintic spline on the node times `t`.
+    ///
+    /// Cox-de Boor at `x = t_i`, the knot that starts span `l = i + 5` (de Boor 2001, ch. X), with
+    /// the knot's zeros exploited: the last function of every level, `B_{l,p}(t_l)`, is zero, so
+    /// level `p` has `p - 1` terms and the first level is `B_{l-1,1} = 1`; the gaps of level 1 are
+    /// never needed. Written per node with the node index innermost, so that the block vectorises
+    /// across nodes.
+    #[inline(never)]
+    fn fill(&mut self, t: &[Real], i0: usize, len: usize) {
+        let n = t.len() - 1;
+        // kw[s + 4 + c] = knot l + c = t[clamp(i + c, 0, n)], c = -4..=5.
+        let kw: &[Real] = if i0 >= 4 && i0 + len + 4 <= n {
+            &t[i0 - 4..i0 + len + 5]
+        } else {
+            for (e, k) in self.edge[..len + 9].iter_mut().enumerate() {
+                *k = t[(i0 + e).saturating_sub(4).min(n)];
+            }
+            &self.edge[..len + 9]
+        };
+        let span = len + 4;
+        for p in 2..=5 {
+            let lo = &kw[..span];
+            let hi = &kw[p..p + span];
+            for ((g, a), b) in self.g[p - 2][..span].iter_mut().zip(hi).zip(lo) {
+                *g = 1.0 / (a - b);
+            }
+        }
+        let kw = &kw[..len + 9];
+        let [g2, g3, g4, g5] = &self.g;
+        for s in 0..len {
+            let x = kw[s + 4];
+            let right = [
+                kw[s + 5] - x,
+                kw[s + 6] - x,
+                kw[s + 7] - x,
+                kw[s + 8] - x,
+                kw[s + 9] - x,
+            ];
+            // left[j] = x - t[l + 1 - j], j = 2..=5 (left[1] = 0).
+            let left = [
+                0.0,
+                0.0,
+                x - kw[s + 3],
+                x - kw[s + 2],
+                x - kw[s + 1],
+                x - kw[s],
+            ];
+            // Level p, term r divides by the gap starting at knot l + 1 - p + r, at s + 5 - p + r.
+            let mut nb = [0.0; 5];
+            // Level 2.
+            let t0 = g2[s + 3];
+            nb[0] = right[0] * t0;
+            nb[1] = left[2] * t0;
+            macro_rules! level {
+                ($p:literal, $g:ident) => {
+                    let mut saved = 0.0;
+                    for r in 0..$p - 1 {
+                        let tmp = nb[r] * $g[s + 5 - $p + r];
+                        nb[r] = saved + right[r] * tmp;
+                        saved = left[$p - r] * tmp;
+                    }
+                    nb[$p - 1] = saved;
+                };
+            }
+            level!(3, g3);
+            level!(4, g4);
+            level!(5, g5);
+            for r in 0..5 {
+                self.b[r][s] = nb[r];
+            }
+        }
+    }
+}
+
+/// The clamped knot vector of degree `K` on the node times `t`.
+fn fill_knots<const K: usize>(knots: &mut Vec<Real>, t: &[Real]) {
+    let n = t.len() - 1;
+    knots.clear();
+    knots.extend(std::iter::repeat_n(t[0], K + 1));
+    knots.extend_from_slice(&t[1..n]);
+    knots.extend(std::iter::repeat_n(t[n], K + 1));
 }
 
 /// The collocation rows, produced in order inside the banded elimination (`R` sub- and
@@ -812,5 +1064,134 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The general streaming path, `fit::<5, 2>`, on the same data.
+    fn general_quintic(
+        t: &[Real],
+        y: &[Real],
+        dim: usize,
+        start: &[Real],
+        end: &[Real],
+    ) -> BSpline {
+        let m = t.len() - 1 + 5;
+        let mut s = BSpline {
+            knots: Vec::new(),
+            coefs: vec![0.0; m * dim],
+            degree: Degree::Quintic,
+            dim,
+        };
+        fit::<5, 2>(&mut s, &mut BandWorkspace::default(), t, y, start, end).unwrap();
+        s
+    }
+
+    /// Node times with steps drawn from `step(i)`, values and end derivatives from a xorshift.
+    fn mesh(n: usize, dim: usize, seed: u64, step: impl Fn(usize, Real) -> Real) -> [Vec<Real>; 4] {
+        let mut st = seed | 1;
+        let mut rnd = move || {
+            st ^= st << 13;
+            st ^= st >> 7;
+            st ^= st << 17;
+            (st >> 11) as Real / (1u64 << 53) as Real
+        };
+        let mut t = vec![0.0];
+        for i in 1..n {
+            let h = step(i, rnd());
+            t.push(t[i - 1] + h);
+        }
+        let y = (0..n * dim).map(|_| rnd() * 2.0 - 1.0).collect();
+        let start = (0..2 * dim).map(|_| rnd() * 4.0 - 2.0).collect();
+        let end = (0..2 * dim).map(|_| rnd() * 4.0 - 2.0).collect();
+        [t, y, start, end]
+    }
+
+    fn assert_same(a: &BSpline, b: &BSpline, tol: Real, what: &str) {
+        assert_eq!(a.knots, b.knots, "{what}: knots");
+        let scale = b.coefs.iter().fold(1.0, |s: Real, v| s.max(v.abs()));
+        for (i, (x, e)) in a.coefs.iter().zip(&b.coefs).enumerate() {
+            assert!(
+                (x - e).abs() <= tol * scale,
+                "{what}: coefficient {i}: {x} vs {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_quintic_fast_path_agrees_with_the_general_solver() {
+        // Uniform, smoothly varying, random and wildly uneven steps (the last forces row
+        // interchanges and fill-in in the interior), every specialised channel count and one that
+        // is not, sizes around the block and chunk lengths.
+        type Step = fn(usize, Real) -> Real;
+        let steps: [(&str, Step); 4] = [
+            ("uniform", |_, _| 0.01),
+            ("smooth", |i, _| {
+                1e-3 * (1.0 + 0.5 * (0.7 * i as Real).sin())
+            }),
+            ("random", |_, r| 0.1 + r),
+            ("uneven", |i, r| {
+                if i % 7 == 3 {
+                    1e-4 * (1.0 + r)
+                } else {
+                    1.0 + 50.0 * r
+                }
+            }),
+        ];
+        for (k, (name, step)) in steps.iter().enumerate() {
+            for &n in &[
+                2usize,
+                3,
+                5,
+                6,
+                7,
+                9,
+                12,
+                40,
+                ROW_BLOCK + 1,
+                ROW_BLOCK + 7,
+                3 * ROW_BLOCK + 100,
+            ] {
+                for dim in [1usize, 2, 3, 4, 6, 7] {
+                    let [t, y, start, end] =
+                        mesh(n, dim, 1 + (k * 1000 + n * 10 + dim) as u64, step);
+                    let fast = BSpline::interpolate(&t, &y, dim, 5, &start, &end).unwrap();
+                    let general = general_quintic(&t, &y, dim, &start, &end);
+                    let what = format!("{name}, n {n}, dim {dim}");
+                    // The uneven mesh is ill-conditioned (coefficients 1e5 times the data): rounding
+                    // differences between the two elimination orders grow with it.
+                    let tol = if *name == "uneven" { 1e-8 } else { 1e-12 };
+                    assert_same(&fast, &general, tol, &what);
+                    // Refitting into used storage gives the same spline.
+                    let mut again = fast.clone();
+                    again.coefs.iter_mut().for_each(|c| *c = Real::NAN);
+                    again
+                        .refit(&mut BandWorkspace::default(), &t, &y, &start, &end)
+                        .unwrap();
+                    assert_same(&again, &fast, 0.0, &what);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_large_fresh_fit_with_the_prefault_thread_equals_the_general_solver() {
+        // Over PREFAULT_BYTES of output for 6 channels, and a partial last chunk.
+        let n = PREFAULT_BYTES / (8 * 8) + 2 * CHUNK_ROWS + 13;
+        let [t, y, start, end] = mesh(n, 6, 99, |i, r| {
+            1e-3 * (1.0 + 0.5 * (0.7 * i as Real).sin()) + 1e-4 * r
+        });
+        let fresh = BSpline::interpolate(&t, &y, 6, 5, &start, &end).unwrap();
+        let general = general_quintic(&t, &y, 6, &start, &end);
+        assert_same(&fresh, &general, 1e-11, "prefaulted");
+        let mut ws = BandWorkspace::default();
+        let mut again = fresh.clone();
+        again.refit(&mut ws, &t, &y, &start, &end).unwrap();
+        assert_same(&again, &fresh, 0.0, "refit");
+        // An error stops the helper thread cleanly and names the node.
+        let mut bad = y.clone();
+        bad[6 * (n / 2) + 4] = Real::NAN;
+        let e = BSpline::interpolate(&t, &bad, 6, 5, &start, &end)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(&format!("node {}, channel 4", n / 2)), "{e}");
     }
 }
