@@ -168,13 +168,7 @@ def main():
     doc += [
         "## Reading the results",
         "",
-        "Every target of the issues is met except one: a *fresh* quintic B-spline fit of 1e6 nodes x 6 "
-        "joints is about 6 times faster than SciPy's `make_interp_spline` (5.8-5.9x in our runs), not 8. The fit is O(n) (see the "
-        "log-log slope above) and meets 8x up to 1e5 nodes and at 1e6 nodes when its storage is reused "
-        "(`BSpline::refit`). At 1e6 nodes a fresh fit writes about 73 MB of new memory, and on this virtual "
-        "machine each 4 KiB page fault costs 1-2 us (about 20 ms in all); numpy asks the kernel for huge "
-        "pages, which Burnish cannot do without `unsafe` (forbidden in the workspace). With glibc's huge-page "
-        "tunable (`GLIBC_TUNABLES=glibc.malloc.hugetlb=1`) the fresh fit measured 56.9 ms (6.8x).",
+        "Every target of the issues is met except one: a *fresh* quintic B-spline fit of 1e6 nodes x 6 joints is 7.5 times faster than SciPy"s `make_interp_spline` in this run (40-49 ms in our scratch runs, 7.9-9.6x, depending on the virtual machine"s noise), not reliably 8. The fit is O(n) (see the log-log slope above), meets 8x up to 1e5 nodes, and at 1e6 nodes when its storage is reused (`BSpline::refit`, 11.5x). The quintic fit computes its collocation rows a block at a time and eliminates them with a solver specialised to the pentadiagonal band (20 ns per node in cache, was 33); on a large fresh fit a helper thread pre-faults the output and fills the knots while the elimination runs. What is left at 1e6 nodes is memory traffic: the factor `U` (16 MB) and the solution rows go to memory in the forward sweep and come back in the back substitution. The next step, a blocked back substitution that keeps `U` in a two-block ring, was prototyped and is not in: the benchmark data has row interchanges every few rows in places, which the prototype did not yet handle.",
         "",
         "The energy target (5 ms) is read as the evaluation of one trajectory of the default experiment "
         "(7501 samples); the table also gives all five methods' trajectories, on one thread and on two.",

@@ -23,6 +23,13 @@
 //! (and their derivatives) and combines the control points of all channels with them, without
 //! allocating.
 //!
+//! The quintic fit (the paper's degree) with 1, 2, 3, 6 or 7 channels takes a specialised path with
+//! the same system and pivots: the interior collocation rows are computed a block of nodes at a time
+//! (vectorised across nodes, the zeros of the basis at a knot exploited), and eliminated by
+//! `Penta`, the streaming solver written out for the pentadiagonal band with a fast path for steps
+//! without row interchange or fill-in. On a large fresh fit a helper thread pre-faults the output
+//! storage and fills the knot vector while the elimination runs (`fit5`).
+//!
 //! The reciprocal knot gaps `1 / (t_{i+p} - t_i)` of the recursion are computed a block of knots at a
 //! time in the sequential paths (the fit, [`BSpline::eval_sorted`]): `k` divisions per knot instead of
 //! `k (k + 1) / 2` per evaluation.
