@@ -848,11 +848,15 @@ fn stream_kernel<const KL: usize, const KU: usize, R: RhsWindow>(
 const CHUNK_SHIFT: usize = 10;
 pub(crate) const CHUNK_ROWS: usize = 1 << CHUNK_SHIFT;
 
-/// A pair of chunks of [`OutRows`]: solution rows and the matching rows of `U`.
-type ChunkPair<'a, const D: usize> = (&'a mut [[Real; D]], &'a mut [[Real; 2]]);
+/// Rows per block of the blocked back substitution of [`Penta`] (a power of two).
+pub(crate) const BLOCK_ROWS: usize = 4096;
+/// Rows past its end that the back substitution of a block starts from.
+const OVERLAP: usize = 256;
+/// Systems with fewer rows are solved with the whole factor stored.
+pub(crate) const BLOCKED_MIN_ROWS: usize = 4 * BLOCK_ROWS;
 
-/// The output storage of [`Penta`], `n` rows of the solution (`D` values) and of the unit upper
-/// factor (its first two super-diagonals), handed over in chunks of [`CHUNK_ROWS`] rows.
+/// The solution rows of [`Penta`], `n` rows of `D` values, handed over in chunks of
+/// [`CHUNK_ROWS`] rows.
 ///
 /// The chunks are either all present from the start ([`OutRows::new`]) or arrive in order from a
 /// helper thread that touches every page of them first ([`OutRows::prefaulted`]). On a fresh
@@ -860,18 +864,15 @@ type ChunkPair<'a, const D: usize> = (&'a mut [[Real; D]], &'a mut [[Real; 2]]);
 /// as much as computing the rows on it; the helper takes those faults on the other core while the
 /// elimination runs.
 pub(crate) struct OutRows<'a, const D: usize> {
-    chunks: Vec<ChunkPair<'a, D>>,
-    feed: Option<Receiver<ChunkPair<'a, D>>>,
+    chunks: Vec<&'a mut [[Real; D]]>,
+    feed: Option<Receiver<&'a mut [[Real; D]]>>,
 }
 
 impl<'a, const D: usize> OutRows<'a, D> {
     /// All chunks present (storage already in use, or small).
-    pub(crate) fn new(b: &'a mut [[Real; D]], u: &'a mut [[Real; 2]]) -> Self {
+    pub(crate) fn new(b: &'a mut [[Real; D]]) -> Self {
         OutRows {
-            chunks: b
-                .chunks_mut(CHUNK_ROWS)
-                .zip(u.chunks_mut(CHUNK_ROWS))
-                .collect(),
+            chunks: b.chunks_mut(CHUNK_ROWS).collect(),
             feed: None,
         }
     }
@@ -882,7 +883,6 @@ impl<'a, const D: usize> OutRows<'a, D> {
     pub(crate) fn prefaulted<'s>(
         scope: &'s Scope<'s, '_>,
         b: &'a mut [[Real; D]],
-        u: &'a mut [[Real; 2]],
         mut side: impl FnMut(usize, usize) + Send + 'a,
     ) -> Self
     where
@@ -891,20 +891,13 @@ impl<'a, const D: usize> OutRows<'a, D> {
         let (tx, rx) = std::sync::mpsc::channel();
         let count = b.len().div_ceil(CHUNK_ROWS);
         scope.spawn(move || {
-            for (c, pair) in b
-                .chunks_mut(CHUNK_ROWS)
-                .zip(u.chunks_mut(CHUNK_ROWS))
-                .enumerate()
-            {
+            for (c, chunk) in b.chunks_mut(CHUNK_ROWS).enumerate() {
                 // One write per page maps it; the values are overwritten before they are read.
-                for page in pair.0.as_flattened_mut().chunks_mut(512) {
-                    page[0] = 0.0;
-                }
-                for page in pair.1.as_flattened_mut().chunks_mut(512) {
+                for page in chunk.as_flattened_mut().chunks_mut(512) {
                     page[0] = 0.0;
                 }
                 // The solver has stopped early (an error): nothing more to do.
-                if tx.send(pair).is_err() {
+                if tx.send(chunk).is_err() {
                     return;
                 }
                 side(c, count);
@@ -916,16 +909,14 @@ impl<'a, const D: usize> OutRows<'a, D> {
         }
     }
 
-    /// Solution row `j` and `U` row `j`.
+    /// Solution row `j`.
     #[inline(always)]
-    fn row(&mut self, j: usize) -> (&mut [Real; D], &mut [Real; 2]) {
+    fn row(&mut self, j: usize) -> &mut [Real; D] {
         let c = j >> CHUNK_SHIFT;
         if c >= self.chunks.len() {
             self.pull(c);
         }
-        let (b, u) = &mut self.chunks[c];
-        let i = j & (CHUNK_ROWS - 1);
-        (&mut b[i], &mut u[i])
+        &mut self.chunks[c][j & (CHUNK_ROWS - 1)]
     }
 
     /// Waits for the chunks up to `c` from the helper thread.
@@ -935,12 +926,12 @@ impl<'a, const D: usize> OutRows<'a, D> {
         while self.chunks.len() <= c {
             // The helper sends every chunk before it ends, and `row` is only called for rows that
             // exist, so the feed cannot run dry here.
-            let pair = self
+            let chunk = self
                 .feed
                 .as_ref()
                 .and_then(|rx| rx.recv().ok())
                 .expect("the pre-fault thread delivers every chunk");
-            self.chunks.push(pair);
+            self.chunks.push(chunk);
         }
     }
 }
@@ -955,6 +946,19 @@ impl<'a, const D: usize> OutRows<'a, D> {
 /// `KU + 1`). There the step is the textbook no-pivoting update; any other step takes the general
 /// path, which handles interchanges and fill-in exactly as `stream_kernel` does. `U` is kept as two
 /// super-diagonals per row, plus the rare rows with fill-in beyond them in a short list.
+///
+/// **Blocked back substitution** (systems of [`BLOCKED_MIN_ROWS`] rows or more). The back
+/// substitution `x_j = b_j - u_j0 x_{j+1} - u_j1 x_{j+2}` forgets its starting values
+/// geometrically (for quintic collocation at the nodes by a factor of about 0.43 per row). So
+/// block `k` (rows `kB..(k+1)B`) is back-substituted as soon as the elimination is [`OVERLAP`]
+/// rows past its end, starting from zeros there: its rows and `U` are still in cache, `U` needs
+/// only a ring of two blocks instead of `n` rows, and each solution row is written to memory once.
+/// The error this start leaves at the block's end is `H delta`, `delta` the true solution where
+/// the pass started and `H` the 2 x 2 response of the recurrence over the overlap, which is
+/// tracked alongside. [`Penta::finish`] checks that it is below a quarter of an ulp of the
+/// largest solution value of every channel (typically it is 1e-90 of it), and reports otherwise
+/// so that the caller can solve again with the factor stored; it also does so when a row with
+/// fill-in beyond two super-diagonals falls where a block pass cannot handle it.
 pub(crate) struct Penta<'a, const D: usize> {
     /// Window rows 0..=2: columns `j..j + 5` of the candidate rows at step `j`.
     w: [[Real; 5]; 3],
@@ -966,22 +970,72 @@ pub(crate) struct Penta<'a, const D: usize> {
     regular: bool,
     n: usize,
     out: OutRows<'a, D>,
+    /// Rows of `U` (`U(j, j + 1..=j + 2) / U(j, j)`), row `j` at `j & umask`: all of them, or a
+    /// ring of two blocks.
+    u: &'a mut [[Real; 2]],
+    umask: usize,
     /// `(j, [U(j, j + 3), U(j, j + 4)] / U(j, j))` for the rows of `U` wider than two.
     wide: Vec<(usize, [Real; 2])>,
+    /// The row whose elimination completes the next block pass (`usize::MAX`: none).
+    trigger: usize,
+    /// Rows from here on are back-substituted by `finish` (0 without blocking).
+    tail: usize,
+    /// `(end of block, largest entry of H)` of each block pass.
+    passes: Vec<(usize, Real)>,
+    /// Largest magnitude of each channel of the solution, over the block passes.
+    amax: [Real; D],
+    /// Zero while every solution value stored so far is finite (see `finish`).
+    probe: [Real; D],
+    /// The last eight solution rows computed by a back substitution, row `j` at `j & 7`: the wide
+    /// rows read `x_{j+3}` and `x_{j+4}` from here.
+    ring: [[Real; D]; 8],
+}
+
+/// Outcome of [`Penta::finish`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Solved {
+    /// The solution is in the output rows.
+    Done,
+    /// The blocked back substitution could not vouch for its result: solve again with
+    /// [`Penta::new`]'s `blocked` false.
+    Unblocked,
 }
 
 impl<'a, const D: usize> Penta<'a, D> {
     /// Window width: `KL + KU + 1`.
     const RW: usize = 5;
 
-    /// A solver for an `n x n` system (`n >= 3`) whose solution and factor go to `out`.
-    pub(crate) fn new(n: usize, out: OutRows<'a, D>) -> Result<Self> {
-        if n < 3 {
+    /// A solver for an `n x n` system (`n >= 3`) whose solution goes to `out`, with `U` in `u`:
+    /// `n` rows, or with `blocked` (only for `n >= BLOCKED_MIN_ROWS`) `2 BLOCK_ROWS` rows.
+    pub(crate) fn new(
+        n: usize,
+        out: OutRows<'a, D>,
+        u: &'a mut [[Real; 2]],
+        blocked: bool,
+    ) -> Result<Self> {
+        let blocked = blocked && n >= BLOCKED_MIN_ROWS;
+        let need = if blocked { 2 * BLOCK_ROWS } else { n };
+        if n < 3 || u.len() < need {
             return Err(Error::invalid(
                 "band matrix",
-                format!("the specialised solver needs at least 3 rows, got {n}"),
+                format!(
+                    "the specialised solver needs at least 3 rows and room for U, got {n} and {}",
+                    u.len()
+                ),
             ));
         }
+        // Blocks whose pass starts at least 24 rows before the end condition rows; the rest is
+        // the tail, back-substituted exactly by `finish`.
+        let count = if blocked {
+            (n - OVERLAP - 24) / BLOCK_ROWS
+        } else {
+            0
+        };
+        let (trigger, tail) = if count > 0 {
+            (BLOCK_ROWS + OVERLAP - 1, count * BLOCK_ROWS)
+        } else {
+            (usize::MAX, 0)
+        };
         Ok(Penta {
             w: [[0.0; 5]; 3],
             r: [[0.0; D]; 3],
@@ -989,8 +1043,25 @@ impl<'a, const D: usize> Penta<'a, D> {
             regular: true,
             n,
             out,
-            // Interchanges happen near the end conditions, a few per fit.
-            wide: Vec::with_capacity(16),
+            u: &mut u[..need],
+            umask: if blocked {
+                2 * BLOCK_ROWS - 1
+            } else {
+                usize::MAX
+            },
+            // Interchanges come near the end conditions and, on uneven meshes, every few rows; with
+            // blocking only the current block's are kept.
+            wide: Vec::with_capacity(if blocked {
+                (BLOCK_ROWS + OVERLAP) / 2
+            } else {
+                16
+            }),
+            trigger,
+            tail,
+            passes: Vec::with_capacity(n / BLOCK_ROWS + 1),
+            amax: [0.0; D],
+            probe: [0.0; D],
+            ring: [[0.0; D]; 8],
         })
     }
 
@@ -1052,8 +1123,8 @@ impl<'a, const D: usize> Penta<'a, D> {
             ];
             let f1 = b0 * inv;
             let f2 = c0 * inv;
-            let (x, u) = self.out.row(j);
-            *u = [a1 * inv, a2 * inv];
+            self.u[j & self.umask] = [a1 * inv, a2 * inv];
+            let x = self.out.row(j);
             let [r0, r1, r2] = self.r;
             let mut n0 = [0.0; D];
             let mut n1 = [0.0; D];
@@ -1071,6 +1142,9 @@ impl<'a, const D: usize> Penta<'a, D> {
                 m[4].max(row[3].abs()),
                 row[4].abs(),
             ];
+            if j == self.trigger {
+                self.block_pass();
+            }
             Ok(())
         } else {
             self.step(j)?;
@@ -1116,11 +1190,11 @@ impl<'a, const D: usize> Penta<'a, D> {
                 }
             }
         }
-        let (x, u) = self.out.row(j);
+        let x = self.out.row(j);
         for c in 0..D {
             x[c] = rtop[c] * inv;
         }
-        *u = [top[1] * inv, top[2] * inv];
+        self.u[j & self.umask] = [top[1] * inv, top[2] * inv];
         if top[3] != 0.0 || top[4] != 0.0 {
             self.wide.push((j, [top[3] * inv, top[4] * inv]));
         }
@@ -1138,69 +1212,156 @@ impl<'a, const D: usize> Penta<'a, D> {
         }
         self.cmax[Self::RW - 1] = 0.0;
         self.regular = self.w[0][3] == 0.0 && self.w[0][4] == 0.0 && self.w[1][4] == 0.0;
+        if j == self.trigger {
+            self.block_pass();
+        }
         Ok(())
     }
 
-    /// Back substitution after all `n` steps,
-    /// `x_j = b_j / U(j, j) - sum_e (U(j, j + e) / U(j, j)) x_{j+e}`, in place; errors if the
-    /// solution is not finite.
-    pub(crate) fn finish(self) -> Result<()> {
-        let Penta {
-            out, mut wide, n, ..
-        } = self;
-        debug_assert!(out.feed.is_none() || out.chunks.len() == n.div_ceil(CHUNK_ROWS));
-        let mut probe = [0.0; D];
-        // x_{j+1} and x_{j+2}, carried in registers; the rare wide rows read x_{j+3} and x_{j+4}
-        // back from the solution (this chunk, or the one after it).
-        let (mut x1, mut x2) = ([0.0; D], [0.0; D]);
-        // A row index no row has, once the list is exhausted.
-        const NONE: (usize, [Real; 2]) = (usize::MAX, [0.0; 2]);
-        let mut next_wide = wide.pop().unwrap_or(NONE);
-        let mut later: &[[Real; D]] = &[];
-        let mut j = n;
-        for (b, u) in out.chunks.into_iter().rev() {
-            let u = &u[..b.len()];
-            for i in (0..b.len()).rev() {
-                j -= 1;
-                let [u0, u1] = u[i];
-                let mut acc = b[i];
-                // x_{j+2} first: only the last product waits for x_{j+1}.
-                for c in 0..D {
-                    acc[c] = (acc[c] - u1 * x2[c]) - u0 * x1[c];
-                }
-                if j == next_wide.0 {
-                    let e = next_wide.1;
-                    let pick = |k: usize| {
-                        if k < b.len() {
-                            b[k]
-                        } else {
-                            later.get(k - b.len()).copied().unwrap_or([0.0; D])
-                        }
-                    };
-                    let (x3, x4) = (pick(i + 3), pick(i + 4));
-                    for c in 0..D {
-                        acc[c] -= e[0] * x3[c] + e[1] * x4[c];
-                    }
-                    next_wide = wide.pop().unwrap_or(NONE);
-                }
-                for c in 0..D {
-                    // x * 0 is zero for finite x and NaN otherwise: a branch-free test.
-                    probe[c] += acc[c] * 0.0;
-                }
-                b[i] = acc;
-                (x1, x2) = (acc, x1);
-            }
-            later = b;
-        }
-        if probe.iter().all(|&p| p == 0.0) {
-            Ok(())
+    /// Back-substitutes the block that ends `OVERLAP` rows before the row just eliminated.
+    #[inline(never)]
+    fn block_pass(&mut self) {
+        let hi = self.trigger + 1;
+        let end = hi - OVERLAP;
+        let lo = end - BLOCK_ROWS;
+        self.trigger = if end + BLOCK_ROWS <= self.tail {
+            self.trigger + BLOCK_ROWS
         } else {
-            Err(Error::invalid(
+            usize::MAX
+        };
+        let (x1, x2, hmax) = self.overlap(end, hi);
+        self.passes.push((end, hmax));
+        self.stored::<true>(lo, end, x1, x2);
+        // Rows below `end` are final: their wide entries are not needed again.
+        let done = self.wide.partition_point(|w| w.0 < end);
+        self.wide.drain(..done);
+    }
+
+    /// The back substitution over rows `end..hi` from zeros at `hi..hi + 4`, not stored: returns
+    /// `x_end`, `x_{end+1}` and the largest response of the state `x_end..x_{end+3}` to the four
+    /// starting values (each response tracked alongside, the recurrence without right-hand side).
+    fn overlap(&mut self, end: usize, hi: usize) -> ([Real; D], [Real; D], Real) {
+        for i in 0..4 {
+            self.ring[(hi + i) & 7] = [0.0; D];
+        }
+        let (mut x1, mut x2) = ([0.0; D], [0.0; D]);
+        // resp[k] = the state (x_{j+1}, .., x_{j+4}) for the start x_{hi+k} = 1.
+        let mut resp = [[0.0 as Real; 4]; 4];
+        for (k, r) in resp.iter_mut().enumerate() {
+            r[k] = 1.0;
+        }
+        let mut wi = self.wide.partition_point(|w| w.0 < hi);
+        for j in (end..hi).rev() {
+            let [u0, u1] = self.u[j & self.umask];
+            let mut acc = *self.out.row(j);
+            for c in 0..D {
+                acc[c] = (acc[c] - u1 * x2[c]) - u0 * x1[c];
+            }
+            let mut e = [0.0; 2];
+            if wi > 0 && self.wide[wi - 1].0 == j {
+                e = self.wide[wi - 1].1;
+                wi -= 1;
+                let (x3, x4) = (self.ring[(j + 3) & 7], self.ring[(j + 4) & 7]);
+                for c in 0..D {
+                    acc[c] -= e[0] * x3[c] + e[1] * x4[c];
+                }
+            }
+            for r in resp.iter_mut() {
+                let v = -u1 * r[1] - u0 * r[0] - (e[0] * r[2] + e[1] * r[3]);
+                *r = [v, r[0], r[1], r[2]];
+            }
+            self.ring[j & 7] = acc;
+            (x1, x2) = (acc, x1);
+        }
+        let hmax = resp.iter().flatten().fold(0.0, |m: Real, v| m.max(v.abs()));
+        (x1, x2, hmax)
+    }
+
+    /// The back substitution over rows `lo..end`, stored, continuing from `x_end` = `x1`,
+    /// `x_{end+1}` = `x2` (and the ring); with `TRACK`, records the channels' largest magnitudes.
+    #[inline(always)]
+    fn stored<const TRACK: bool>(
+        &mut self,
+        lo: usize,
+        end: usize,
+        mut x1: [Real; D],
+        mut x2: [Real; D],
+    ) {
+        let mut wi = self.wide.partition_point(|w| w.0 < end);
+        let next_of = |wide: &[(usize, [Real; 2])], wi: usize| {
+            if wi > 0 { wide[wi - 1].0 } else { usize::MAX }
+        };
+        let mut next = next_of(&self.wide, wi);
+        for j in (lo..end).rev() {
+            let [u0, u1] = self.u[j & self.umask];
+            let x = self.out.row(j);
+            let mut acc = *x;
+            // x_{j+2} first: only the last product waits for x_{j+1}.
+            for c in 0..D {
+                acc[c] = (acc[c] - u1 * x2[c]) - u0 * x1[c];
+            }
+            if j == next {
+                let e = self.wide[wi - 1].1;
+                let (x3, x4) = (self.ring[(j + 3) & 7], self.ring[(j + 4) & 7]);
+                for c in 0..D {
+                    acc[c] -= e[0] * x3[c] + e[1] * x4[c];
+                }
+                wi -= 1;
+                next = next_of(&self.wide, wi);
+            }
+            for c in 0..D {
+                // x * 0 is zero for finite x and NaN otherwise: a branch-free test.
+                self.probe[c] += acc[c] * 0.0;
+                if TRACK {
+                    self.amax[c] = self.amax[c].max(acc[c].abs());
+                }
+            }
+            *x = acc;
+            self.ring[j & 7] = acc;
+            (x1, x2) = (acc, x1);
+        }
+    }
+
+    /// Back substitution of the rows not yet done (all of them without blocking),
+    /// `x_j = b_j / U(j, j) - sum_e (U(j, j + e) / U(j, j)) x_{j+e}`, in place, and the check of
+    /// the block passes.
+    ///
+    /// # Errors
+    /// If the solution is not finite.
+    pub(crate) fn finish(mut self) -> Result<Solved> {
+        let n = self.n;
+        self.ring = [[0.0; D]; 8];
+        if self.tail > 0 {
+            self.stored::<true>(self.tail, n, [0.0; D], [0.0; D]);
+        } else {
+            self.stored::<false>(0, n, [0.0; D], [0.0; D]);
+        }
+        if !self.probe.iter().all(|&p| p == 0.0) {
+            return Err(Error::invalid(
                 "band matrix",
                 "the solution is not finite: a right-hand side is not finite, or the system is too \
                  ill-conditioned",
-            ))
+            ));
         }
+        // Each pass started from zeros where the solution is delta; the error it left in the state
+        // it handed on is at most hmax (|delta_1| + .. + |delta_4|) per channel, the size of one
+        // rounding error of the exact back substitution when below a quarter ulp.
+        for &(end, hmax) in &self.passes {
+            let hi = end + OVERLAP;
+            let mut sum = [0.0; D];
+            for k in 0..4 {
+                let d = self.out.row(hi + k);
+                for c in 0..D {
+                    sum[c] += d[c].abs();
+                }
+            }
+            for c in 0..D {
+                if hmax * sum[c] > 0.25 * Real::EPSILON * self.amax[c] {
+                    return Ok(Solved::Unblocked);
+                }
+            }
+        }
+        Ok(Solved::Done)
     }
 }
 
@@ -1585,5 +1746,63 @@ mod tests {
             })
             .is_err()
         );
+    }
+
+    /// Drives [`Penta`] through `x_j - x_{j+1} = b_j` (upper bidiagonal, so `x_j` is the sum of
+    /// `b_j..`): a back substitution that never forgets its start.
+    fn penta_bidiagonal(b: &[Real], blocked: bool) -> (Vec<Real>, Solved) {
+        let n = b.len();
+        let mut x = vec![[0.0; 1]; n];
+        let mut u = vec![[0.0; 2]; n.max(2 * BLOCK_ROWS)];
+        let mut pe = Penta::<1>::new(n, OutRows::new(&mut x), &mut u, blocked).unwrap();
+        let row = |q: usize| {
+            let mut buf = [0.0; STREAM_WIDTH];
+            buf[0] = 1.0;
+            if q + 1 < n {
+                buf[1] = -1.0;
+            }
+            buf
+        };
+        for q in 0..3 {
+            pe.load(q, 0, q, q, &row(q), &[b[q]]).unwrap();
+        }
+        for j in 0..n {
+            let q = j + 3;
+            if q + 1 < n {
+                pe.step_load(j, &[0.0, 0.0, 1.0, -1.0, 0.0], &[b[q]])
+                    .unwrap();
+            } else {
+                pe.step(j).unwrap();
+                if q < n {
+                    pe.load(2, j + 1, q, q, &row(q), &[b[q]]).unwrap();
+                }
+            }
+        }
+        let solved = pe.finish().unwrap();
+        (x.into_iter().map(|v| v[0]).collect(), solved)
+    }
+
+    #[test]
+    fn blocked_back_substitution_declines_a_recurrence_without_decay() {
+        let n = BLOCKED_MIN_ROWS + 777;
+        let mut r = rng(5);
+        let b: Vec<Real> = (0..n).map(|_| r()).collect();
+        let mut sums = vec![0.0; n];
+        let mut acc = 0.0;
+        for j in (0..n).rev() {
+            acc += b[j];
+            sums[j] = acc;
+        }
+        // The blocked passes cannot vouch for their start here, and say so.
+        let (_, solved) = penta_bidiagonal(&b, true);
+        assert_eq!(solved, Solved::Unblocked);
+        let (x, solved) = penta_bidiagonal(&b, false);
+        assert_eq!(solved, Solved::Done);
+        for (j, (a, e)) in x.iter().zip(&sums).enumerate() {
+            assert!(
+                (a - e).abs() <= 1e-10 * (1.0 + e.abs()),
+                "row {j}: {a} vs {e}"
+            );
+        }
     }
 }

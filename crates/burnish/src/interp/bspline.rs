@@ -39,7 +39,8 @@
 //! end rows only involve the first (last) `d + 1` basis functions.
 
 use super::banded::{
-    BandRows, BandWorkspace, CHUNK_ROWS, OutRows, Penta, STREAM_WIDTH, solve_by_rows_in,
+    BLOCK_ROWS, BLOCKED_MIN_ROWS, BandRows, BandWorkspace, CHUNK_ROWS, OutRows, Penta,
+    STREAM_WIDTH, Solved, solve_by_rows_in,
 };
 use super::{
     Interpolant, check_block, check_dim, check_out, check_shape, check_times, segment, segment_from,
@@ -497,9 +498,10 @@ fn fit5<const D: usize>(
     let prefault = fresh
         && m * (D + 2) * size_of::<Real>() >= PREFAULT_BYTES
         && std::thread::available_parallelism().is_ok_and(|p| p.get() > 1);
+    let blocked = m >= BLOCKED_MIN_ROWS;
     let (b, _) = s.coefs.as_chunks_mut::<D>();
-    let u = ws.pairs(m);
-    if prefault {
+    let u = ws.pairs(if blocked { 2 * BLOCK_ROWS } else { m });
+    let solved = if prefault {
         // Zeroed by the allocator, its pages untouched until the helper writes them.
         s.knots = vec![0.0; m + K + 1];
         let knots = &mut s.knots[..];
@@ -512,13 +514,21 @@ fn fit5<const D: usize>(
                     fill_knots_at::<K>(piece, k * per, t);
                 }
             };
-            let out = OutRows::prefaulted(scope, b, u, side);
-            solve5(t, y, start, end, out)
-        })
+            let out = OutRows::prefaulted(scope, b, side);
+            solve5(t, y, start, end, out, u, blocked)
+        })?
     } else {
         fill_knots::<K>(&mut s.knots, t);
-        solve5(t, y, start, end, OutRows::new(b, u))
+        solve5(t, y, start, end, OutRows::new(b), u, blocked)?
+    };
+    if solved == Solved::Unblocked {
+        // The blocked back substitution could not vouch for its result (node spacing so uneven
+        // that the recurrence forgets its start too slowly): again with the factor stored.
+        let (b, _) = s.coefs.as_chunks_mut::<D>();
+        let u = ws.pairs(m);
+        solve5(t, y, start, end, OutRows::new(b), u, false)?;
     }
+    Ok(())
 }
 
 /// `piece[e]` = knot `first + e` of the clamped degree-`K` knot vector on the node times `t`:
@@ -533,13 +543,15 @@ fn fill_knots_at<const K: usize>(piece: &mut [Real], first: usize, t: &[Real]) {
 /// The elimination of [`fit5`]. It reads the node times, not the knot vector (the helper thread of
 /// [`fit5`] may still be writing it): the interior rows come from windows of `t` clamped at its
 /// ends, and the rows of the end conditions from small knot vectors of their own.
-fn solve5<const D: usize>(
+fn solve5<'a, const D: usize>(
     t: &[Real],
     y: &[Real],
     start: &[Real],
     end: &[Real],
-    out: OutRows<'_, D>,
-) -> Result<()> {
+    out: OutRows<'a, D>,
+    u: &'a mut [[Real; 2]],
+    blocked: bool,
+) -> Result<Solved> {
     const K: usize = 5;
     const R: usize = 2;
     let n = t.len() - 1;
@@ -569,7 +581,7 @@ fn solve5<const D: usize>(
         end,
         gaps: GapTable::new(),
     };
-    let mut pe = Penta::<D>::new(m, out)?;
+    let mut pe = Penta::<D>::new(m, out, u, blocked)?;
     let mut rhs = [0.0; D];
     for q in 0..=R {
         let mut buf = [0.0; STREAM_WIDTH];
@@ -1200,5 +1212,54 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains(&format!("node {}, channel 4", n / 2)), "{e}");
+    }
+
+    #[test]
+    fn blocked_back_substitution_agrees_with_the_general_solver() {
+        // Long enough for several block passes, a short tail and a partial chunk; meshes whose
+        // elimination is interchange-free, interchanges every few rows (the benchmark's), random,
+        // and wildly uneven.
+        type Step = fn(usize, Real) -> Real;
+        let steps: [(&str, Step, Real); 5] = [
+            ("uniform", |_, _| 0.01, 1e-12),
+            (
+                "smooth",
+                |i, _| 1e-3 * (1.0 + 0.5 * (0.7 * i as Real).sin()),
+                1e-12,
+            ),
+            ("random", |_, r| 0.1 + r, 1e-12),
+            (
+                "ratio 1e3",
+                |i, r| {
+                    if i % 5 == 2 {
+                        1e-3 * (1.0 + r)
+                    } else {
+                        1.0 + r
+                    }
+                },
+                1e-9,
+            ),
+            (
+                "uneven",
+                |i, r| {
+                    if i % 7 == 3 {
+                        1e-4 * (1.0 + r)
+                    } else {
+                        1.0 + 50.0 * r
+                    }
+                },
+                1e-8,
+            ),
+        ];
+        for (k, (name, step, tol)) in steps.iter().enumerate() {
+            for &n in &[BLOCKED_MIN_ROWS, 3 * BLOCK_ROWS + 5000] {
+                for dim in [1usize, 6] {
+                    let [t, y, start, end] = mesh(n, dim, 7 + (k * 100 + dim) as u64, step);
+                    let general = general_quintic(&t, &y, dim, &start, &end);
+                    let fast = BSpline::interpolate(&t, &y, dim, 5, &start, &end).unwrap();
+                    assert_same(&fast, &general, *tol, &format!("{name}, n {n}, dim {dim}"));
+                }
+            }
+        }
     }
 }
