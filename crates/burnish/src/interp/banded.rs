@@ -985,7 +985,7 @@ pub(crate) struct Penta<'a, const D: usize> {
     /// Largest magnitude of each channel of the solution, over the block passes.
     amax: [Real; D],
     /// Zero while every solution value stored so far is finite (see `finish`).
-    probe: [Real; D],
+    probe: Real,
     /// The last eight solution rows computed by a back substitution, row `j` at `j & 7`: the wide
     /// rows read `x_{j+3}` and `x_{j+4}` from here.
     ring: [[Real; D]; 8],
@@ -1060,7 +1060,7 @@ impl<'a, const D: usize> Penta<'a, D> {
             tail,
             passes: Vec::with_capacity(n / BLOCK_ROWS + 1),
             amax: [0.0; D],
-            probe: [0.0; D],
+            probe: 0.0,
             ring: [[0.0; D]; 8],
         })
     }
@@ -1219,6 +1219,8 @@ impl<'a, const D: usize> Penta<'a, D> {
     }
 
     /// Back-substitutes the block that ends `OVERLAP` rows before the row just eliminated.
+    // Cold: called once per block, and the hot loop around it should not keep registers for it.
+    #[cold]
     #[inline(never)]
     fn block_pass(&mut self) {
         let hi = self.trigger + 1;
@@ -1292,34 +1294,60 @@ impl<'a, const D: usize> Penta<'a, D> {
             if wi > 0 { wide[wi - 1].0 } else { usize::MAX }
         };
         let mut next = next_of(&self.wide, wi);
-        for j in (lo..end).rev() {
-            let [u0, u1] = self.u[j & self.umask];
-            let x = self.out.row(j);
-            let mut acc = *x;
-            // x_{j+2} first: only the last product waits for x_{j+1}.
-            for c in 0..D {
-                acc[c] = (acc[c] - u1 * x2[c]) - u0 * x1[c];
-            }
-            if j == next {
-                let e = self.wide[wi - 1].1;
-                let (x3, x4) = (self.ring[(j + 3) & 7], self.ring[(j + 4) & 7]);
+        let (mut probe, mut amax, ring) = (self.probe, self.amax, self.ring);
+        let (u, umask) = (&*self.u, self.umask);
+        // Chunk by chunk (every chunk below `end` has arrived): no lookup per row.
+        let mut top = end;
+        while top > lo {
+            let c = (top - 1) >> CHUNK_SHIFT;
+            let base = c << CHUNK_SHIFT;
+            let from = lo.max(base);
+            let (cur, later) = self.out.chunks.split_at_mut(c + 1);
+            let chunk = &mut cur[c][from - base..top - base];
+            for i in (0..chunk.len()).rev() {
+                let j = from + i;
+                let [u0, u1] = u[j & umask];
+                let mut acc = chunk[i];
+                // x_{j+2} first: only the last product waits for x_{j+1}.
                 for c in 0..D {
-                    acc[c] -= e[0] * x3[c] + e[1] * x4[c];
+                    acc[c] = (acc[c] - u1 * x2[c]) - u0 * x1[c];
                 }
-                wi -= 1;
-                next = next_of(&self.wide, wi);
-            }
-            for c in 0..D {
-                // x * 0 is zero for finite x and NaN otherwise: a branch-free test.
-                self.probe[c] += acc[c] * 0.0;
-                if TRACK {
-                    self.amax[c] = self.amax[c].max(acc[c].abs());
+                if j == next {
+                    // x_{j+3}, x_{j+4}: solved rows of this chunk or the next, or beyond `end`
+                    // (the ring: the overlap's rows, or zeros past the last row).
+                    let pick = |k: usize| {
+                        if k >= end {
+                            ring[k & 7]
+                        } else if k < top {
+                            chunk[k - from]
+                        } else {
+                            later[0][k - top]
+                        }
+                    };
+                    let (x3, x4) = (pick(j + 3), pick(j + 4));
+                    let e = self.wide[wi - 1].1;
+                    for c in 0..D {
+                        acc[c] -= e[0] * x3[c] + e[1] * x4[c];
+                    }
+                    wi -= 1;
+                    next = next_of(&self.wide, wi);
                 }
+                // x * 0 is zero for finite x and NaN otherwise: a branch-free test, folded into
+                // one value (a register spared in this register-starved loop).
+                let mut z = 0.0;
+                for c in 0..D {
+                    z += acc[c] * 0.0;
+                    if TRACK {
+                        amax[c] = amax[c].max(acc[c].abs());
+                    }
+                }
+                probe += z;
+                chunk[i] = acc;
+                (x1, x2) = (acc, x1);
             }
-            *x = acc;
-            self.ring[j & 7] = acc;
-            (x1, x2) = (acc, x1);
+            top = from;
         }
+        (self.probe, self.amax) = (probe, amax);
     }
 
     /// Back substitution of the rows not yet done (all of them without blocking),
@@ -1336,7 +1364,7 @@ impl<'a, const D: usize> Penta<'a, D> {
         } else {
             self.stored::<false>(0, n, [0.0; D], [0.0; D]);
         }
-        if !self.probe.iter().all(|&p| p == 0.0) {
+        if self.probe != 0.0 {
             return Err(Error::invalid(
                 "band matrix",
                 "the solution is not finite: a right-hand side is not finite, or the system is too \
