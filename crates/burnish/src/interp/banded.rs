@@ -516,9 +516,7 @@ impl BandWorkspace {
             self.widths = vec![0; n];
         }
     }
-}
 
-impl BandWorkspace {
     /// Storage for the two-super-diagonal rows of `U` of [`Penta`], `n` of them (contents
     /// unspecified: every row is written before it is read). Fresh storage comes zeroed from the
     /// allocator, its pages untouched.
@@ -878,12 +876,12 @@ impl<'a, const D: usize> OutRows<'a, D> {
     }
 
     /// The chunks pre-faulted by a thread spawned in `scope`, in order, ahead of their use. After
-    /// handing over chunk `c` of `count`, the thread calls `side(c, count)`: other work for the
-    /// same core, spread evenly over the solve.
+    /// handing over each chunk the thread calls `side`: other work for the same core, spread
+    /// evenly over the solve.
     pub(crate) fn prefaulted<'s>(
         scope: &'s Scope<'s, '_>,
         b: &'a mut [[Real; D]],
-        mut side: impl FnMut(usize, usize) + Send + 'a,
+        mut side: impl FnMut() + Send + 'a,
     ) -> Self
     where
         'a: 's,
@@ -891,7 +889,7 @@ impl<'a, const D: usize> OutRows<'a, D> {
         let (tx, rx) = std::sync::mpsc::channel();
         let count = b.len().div_ceil(CHUNK_ROWS);
         scope.spawn(move || {
-            for (c, chunk) in b.chunks_mut(CHUNK_ROWS).enumerate() {
+            for chunk in b.chunks_mut(CHUNK_ROWS) {
                 // One write per page maps it; the values are overwritten before they are read.
                 for page in chunk.as_flattened_mut().chunks_mut(512) {
                     page[0] = 0.0;
@@ -900,7 +898,7 @@ impl<'a, const D: usize> OutRows<'a, D> {
                 if tx.send(chunk).is_err() {
                     return;
                 }
-                side(c, count);
+                side();
             }
         });
         OutRows {
@@ -945,7 +943,8 @@ impl<'a, const D: usize> OutRows<'a, D> {
 /// window (the pivot row has no entry beyond `KU` super-diagonals, the next row none beyond
 /// `KU + 1`). There the step is the textbook no-pivoting update; any other step takes the general
 /// path, which handles interchanges and fill-in exactly as `stream_kernel` does. `U` is kept as two
-/// super-diagonals per row, plus the rare rows with fill-in beyond them in a short list.
+/// super-diagonals per row, plus a list of the rows with fill-in beyond them (after interchanges:
+/// near the end conditions, and every few rows on some uneven meshes).
 ///
 /// **Blocked back substitution** (systems of [`BLOCKED_MIN_ROWS`] rows or more). The back
 /// substitution `x_j = b_j - u_j0 x_{j+1} - u_j1 x_{j+2}` forgets its starting values

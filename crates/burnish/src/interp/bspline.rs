@@ -456,14 +456,7 @@ fn fit<const K: usize, const R: usize>(
     // The right-hand sides (start derivatives, node values, end derivatives, in equation order) are
     // produced by the row producer as the elimination reaches them, and solved in place: they become
     // the control points.
-    let rows = CollocationRows::<K, R> {
-        knots: &s.knots,
-        t,
-        y,
-        start,
-        end,
-        gaps: GapTable::new(),
-    };
+    let rows = CollocationRows::<K, R>::new(&s.knots, t, y, start, end);
     solve_by_rows_in::<R, R>(ws, m, &mut s.coefs, dim, rows)
 }
 
@@ -509,7 +502,7 @@ fn fit5<const D: usize>(
         let per = knots.len().div_ceil(m.div_ceil(CHUNK_ROWS));
         let mut pieces = knots.chunks_mut(per).enumerate();
         std::thread::scope(|scope| {
-            let side = move |_c: usize, _count: usize| {
+            let side = move || {
                 if let Some((k, piece)) = pieces.next() {
                     fill_knots_at::<K>(piece, k * per, t);
                 }
@@ -565,22 +558,10 @@ fn solve5<'a, const D: usize>(
     fill_knots::<K>(&mut head_knots, &t[..=ne]);
     let mut tail_knots = Vec::with_capacity(2 * K + ne + 1);
     fill_knots::<K>(&mut tail_knots, &t[shift..]);
-    let mut head = CollocationRows::<K, R> {
-        knots: &head_knots,
-        t: &t[..=ne],
-        y: &y[..(ne + 1) * D],
-        start,
-        end,
-        gaps: GapTable::new(),
-    };
-    let mut tail = CollocationRows::<K, R> {
-        knots: &tail_knots,
-        t: &t[shift..],
-        y: &y[shift * D..],
-        start,
-        end,
-        gaps: GapTable::new(),
-    };
+    let mut head =
+        CollocationRows::<K, R>::new(&head_knots, &t[..=ne], &y[..(ne + 1) * D], start, end);
+    let mut tail =
+        CollocationRows::<K, R>::new(&tail_knots, &t[shift..], &y[shift * D..], start, end);
     let mut pe = Penta::<D>::new(m, out, u, blocked)?;
     let mut rhs = [0.0; D];
     for q in 0..=R {
@@ -655,18 +636,12 @@ impl KnotRows {
         let kw: &[Real] = if i0 >= 4 && i0 + len + 4 <= n {
             &t[i0 - 4..i0 + len + 5]
         } else {
-            for (e, k) in self.edge[..len + 9].iter_mut().enumerate() {
-                *k = t[(i0 + e).saturating_sub(4).min(n)];
-            }
+            // Knot l - 4 = i0 + 1 of the clamped vector is the window's first.
+            fill_knots_at::<5>(&mut self.edge[..len + 9], i0 + 1, t);
             &self.edge[..len + 9]
         };
-        let span = len + 4;
         for p in 2..=5 {
-            let lo = &kw[..span];
-            let hi = &kw[p..p + span];
-            for ((g, a), b) in self.g[p - 2][..span].iter_mut().zip(hi).zip(lo) {
-                *g = 1.0 / (a - b);
-            }
+            reciprocal_gaps(&mut self.g[p - 2][..len + 4], kw, p);
         }
         let kw = &kw[..len + 9];
         let [g2, g3, g4, g5] = &self.g;
@@ -715,6 +690,17 @@ impl KnotRows {
     }
 }
 
+/// `g[a] = 1 / (knots[a + p] - knots[a])` for every `a < g.len()`: one level of the recursion's
+/// denominators, in a loop that vectorises.
+#[inline(always)]
+fn reciprocal_gaps(g: &mut [Real], knots: &[Real], p: usize) {
+    let len = g.len();
+    let (lo, hi) = (&knots[..len], &knots[p..p + len]);
+    for ((g, a), b) in g.iter_mut().zip(hi).zip(lo) {
+        *g = 1.0 / (a - b);
+    }
+}
+
 /// The clamped knot vector of degree `K` on the node times `t`.
 fn fill_knots<const K: usize>(knots: &mut Vec<Real>, t: &[Real]) {
     let n = t.len() - 1;
@@ -740,6 +726,25 @@ struct CollocationRows<'a, const K: usize, const R: usize> {
     start: &'a [Real],
     end: &'a [Real],
     gaps: GapTable<GAP_BLOCK>,
+}
+
+impl<'a, const K: usize, const R: usize> CollocationRows<'a, K, R> {
+    fn new(
+        knots: &'a [Real],
+        t: &'a [Real],
+        y: &'a [Real],
+        start: &'a [Real],
+        end: &'a [Real],
+    ) -> Self {
+        CollocationRows {
+            knots,
+            t,
+            y,
+            start,
+            end,
+            gaps: GapTable::new(),
+        }
+    }
 }
 
 impl<const K: usize, const R: usize> BandRows for CollocationRows<'_, K, R> {
@@ -849,11 +854,7 @@ impl<const CAP: usize> GapTable<CAP> {
         let end = (knots.len() - K - 1).min(first + CAP);
         let len = end - first;
         for p in 1..=K {
-            let lo = &knots[first..end];
-            let hi = &knots[first + p..end + p];
-            for ((g, a), b) in self.g[p][..len].iter_mut().zip(hi).zip(lo) {
-                *g = 1.0 / (a - b);
-            }
+            reciprocal_gaps(&mut self.g[p][..len], &knots[first..], p);
         }
         self.first = first;
         self.end = end;
