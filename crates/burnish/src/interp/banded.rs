@@ -983,8 +983,8 @@ pub(crate) struct Penta<'a, const D: usize> {
     passes: Vec<(usize, Real)>,
     /// Largest magnitude of each channel of the solution, over the block passes.
     amax: [Real; D],
-    /// Zero while every solution value stored so far is finite (see `finish`).
-    probe: Real,
+    /// Every solution value stored so far is finite (see `stored`).
+    finite: bool,
     /// The last eight solution rows computed by a back substitution, row `j` at `j & 7`: the wide
     /// rows read `x_{j+3}` and `x_{j+4}` from here.
     ring: [[Real; D]; 8],
@@ -1059,7 +1059,7 @@ impl<'a, const D: usize> Penta<'a, D> {
             tail,
             passes: Vec::with_capacity(n / BLOCK_ROWS + 1),
             amax: [0.0; D],
-            probe: 0.0,
+            finite: true,
             ring: [[0.0; D]; 8],
         })
     }
@@ -1293,7 +1293,7 @@ impl<'a, const D: usize> Penta<'a, D> {
             if wi > 0 { wide[wi - 1].0 } else { usize::MAX }
         };
         let mut next = next_of(&self.wide, wi);
-        let (mut probe, mut amax, ring) = (self.probe, self.amax, self.ring);
+        let (mut amax, ring) = (self.amax, self.ring);
         let (u, umask) = (&*self.u, self.umask);
         // Chunk by chunk (every chunk below `end` has arrived): no lookup per row.
         let mut top = end;
@@ -1331,22 +1331,20 @@ impl<'a, const D: usize> Penta<'a, D> {
                     wi -= 1;
                     next = next_of(&self.wide, wi);
                 }
-                // x * 0 is zero for finite x and NaN otherwise: a branch-free test, folded into
-                // one value (a register spared in this register-starved loop).
-                let mut z = 0.0;
-                for c in 0..D {
-                    z += acc[c] * 0.0;
-                    if TRACK {
+                if TRACK {
+                    for c in 0..D {
                         amax[c] = amax[c].max(acc[c].abs());
                     }
                 }
-                probe += z;
                 chunk[i] = acc;
                 (x1, x2) = (acc, x1);
             }
             top = from;
         }
-        (self.probe, self.amax) = (probe, amax);
+        self.amax = amax;
+        // A value that is not finite passes on to every row below it (`0 * inf` and `0 * NaN` are
+        // NaN), so the last row solved tells for the whole run.
+        self.finite &= x1.iter().all(|v| v.is_finite());
     }
 
     /// Back substitution of the rows not yet done (all of them without blocking),
@@ -1363,7 +1361,7 @@ impl<'a, const D: usize> Penta<'a, D> {
         } else {
             self.stored::<false>(0, n, [0.0; D], [0.0; D]);
         }
-        if self.probe != 0.0 {
+        if !self.finite {
             return Err(Error::invalid(
                 "band matrix",
                 "the solution is not finite: a right-hand side is not finite, or the system is too \

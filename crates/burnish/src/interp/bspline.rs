@@ -1263,4 +1263,38 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn a_value_that_is_not_finite_is_found_wherever_the_blocks_put_it() {
+        let n = BLOCKED_MIN_ROWS + 500;
+        let [t, y, start, end] = mesh(n, 2, 3, |i, _| 1e-3 * (1.0 + 0.5 * (0.7 * i as Real).sin()));
+        let mut spline = BSpline::interpolate(&t, &y, 2, 5, &start, &end).unwrap();
+        let mut ws = BandWorkspace::default();
+        // The first rows, a block's end and its overlap, the middle, the tail, the last node.
+        for node in [
+            0,
+            1,
+            BLOCK_ROWS - 3,
+            BLOCK_ROWS - 2,
+            BLOCK_ROWS + 100,
+            n / 2,
+            n - 300,
+            n - 1,
+        ] {
+            for bad in [Real::NAN, Real::INFINITY] {
+                let mut v = y.clone();
+                v[2 * node + 1] = bad;
+                let e = spline
+                    .refit(&mut ws, &t, &v, &start, &end)
+                    .unwrap_err()
+                    .to_string();
+                assert!(
+                    e.contains(&format!("node {node}, channel 1")),
+                    "{node}: {e}"
+                );
+            }
+        }
+        spline.refit(&mut ws, &t, &y, &start, &end).unwrap();
+        assert!(spline.coefficients().iter().all(|c| c.is_finite()));
+    }
 }
