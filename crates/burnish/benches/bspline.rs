@@ -5,7 +5,7 @@
 //! - `bspline_fit/k5_dim6/{1000,10000,100000,1000000}`: `BSpline::interpolate` with k = 5, 6 channels,
 //!   velocity and acceleration prescribed at both ends; throughput in nodes, so that criterion's
 //!   per-element time shows whether the fit is linear in n. Every iteration allocates and touches
-//!   fresh memory (about 75 MB at 1e6 nodes), as a one-off fit does.
+//!   fresh memory (about 56 MB of coefficients and knots at 1e6 nodes), as a one-off fit does.
 //! - `bspline_refit/k5_dim6/...`: the same fit through `BSpline::refit`, reusing the spline's storage
 //!   and a `BandWorkspace`: the cost of repeated fits, without the page faults of fresh memory.
 //! - `bspline_eval/values_sorted/1000000`: values of the 1e6-node spline at 1e6 sorted times

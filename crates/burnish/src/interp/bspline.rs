@@ -27,8 +27,13 @@
 //! the same system and pivots: the interior collocation rows are computed a block of nodes at a time
 //! (vectorised across nodes, the zeros of the basis at a knot exploited), and eliminated by
 //! `Penta`, the streaming solver written out for the pentadiagonal band with a fast path for steps
-//! without row interchange or fill-in. On a large fresh fit a helper thread pre-faults the output
-//! storage and fills the knot vector while the elimination runs (`fit5`).
+//! without row interchange or fill-in. Long systems (16384 rows or more) are back-substituted a
+//! block of 4096 rows at a time while the block is still in cache, each block started from zeros
+//! 256 rows past its end: the recurrence forgets its start geometrically, and the effect of that
+//! start is tracked and checked against a quarter ulp of the solution (the fit is solved again with
+//! the factor stored if it is not below it), so the factor needs a ring of two blocks instead of
+//! `n` rows. On a large fresh fit a helper thread pre-faults the output storage and fills the knot
+//! vector while the elimination runs (`fit5`).
 //!
 //! The reciprocal knot gaps `1 / (t_{i+p} - t_i)` of the recursion are computed a block of knots at a
 //! time in the sequential paths (the fit, [`BSpline::eval_sorted`]): `k` divisions per knot instead of
