@@ -53,6 +53,12 @@ pub trait Path: Send + Sync + std::fmt::Debug {
     /// A one-line description with units, for reports.
     fn describe(&self) -> String;
 
+    /// Interior parameters where the tangent may jump (segments meeting at an angle), increasing: a
+    /// timing must come to rest there. None by default (the built-in paths are smooth).
+    fn corners(&self) -> Vec<Real> {
+        Vec::new()
+    }
+
     /// The paper's node twist and acceleration (Eq. 17 and Eq. 20) at `s` for a parameter rate `sd`
     /// [m/s], where the path has them (the helix). They are wrong (paper-notes.md items 4-5) and exist
     /// only to reproduce the paper: Burnish uses the exact derivatives.
@@ -78,6 +84,9 @@ impl<P: Path + ?Sized> Path for std::sync::Arc<P> {
     }
     fn paper_node_rates(&self, s: Real, sd: Real) -> Option<(Spatial, Spatial)> {
         (**self).paper_node_rates(s, sd)
+    }
+    fn corners(&self) -> Vec<Real> {
+        (**self).corners()
     }
 }
 

@@ -31,15 +31,62 @@ const MAX_INTERVALS: usize = 1 << 17;
 /// Step of the differences for `q'''`, relative to the path length [-].
 const THIRD_DERIVATIVE_STEP: Real = 2e-4;
 
-/// A Cartesian path solved into joint space, tabulated (see the module docs).
+/// A Cartesian path solved into joint space, tabulated (see the module docs); one table per smooth
+/// piece between the path's corners ([`Path::corners`]).
 #[derive(Debug, Clone)]
 pub struct CartesianJointPath {
+    length: Real,
+    /// The pieces in order; piece `k` covers `[tables[k].start, tables[k + 1].start)`.
+    tables: Vec<Table>,
+    /// The interior corners (the starts of the pieces after the first).
+    corners: Vec<Real>,
+    /// The largest midpoint error found when the tables were accepted [rad].
+    max_error: Real,
+}
+
+/// The table of one smooth piece.
+#[derive(Debug, Clone)]
+struct Table {
+    start: Real,
     length: Real,
     h: Real,
     /// Per interval, per joint: the coefficients `c_0..c_7` of `q = sum c_j t^j`, `t = (s - s_i) / h`.
     coeffs: Vec<[Joints; 8]>,
-    /// The largest midpoint error found when the table was accepted [rad].
     max_error: Real,
+}
+
+/// The piece `[start, start + length]` of a path as a path of its own; its end is the left limit at
+/// a corner (the path gives the later segment's derivatives at a shared end).
+#[derive(Debug)]
+struct Piece<'a> {
+    path: &'a dyn Path,
+    start: Real,
+    length: Real,
+}
+
+impl Path for Piece<'_> {
+    fn length(&self) -> Real {
+        self.length
+    }
+
+    fn sample(&self, s: Real) -> crate::path::PathPoint {
+        let s = s.clamp(0.0, self.length);
+        let at = self.start + s;
+        if s >= self.length && self.start + self.length < self.path.length() {
+            self.path.sample(at.next_down())
+        } else {
+            self.path.sample(at)
+        }
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "{} from s = {} m to {} m",
+            self.path.describe(),
+            self.start,
+            self.start + self.length
+        )
+    }
 }
 
 /// `q, q', q''` at one parameter, exactly.
@@ -80,6 +127,40 @@ impl CartesianJointPath {
                 format!("its length must be finite and positive, got {length}"),
             ));
         }
+        let mut bounds = vec![0.0];
+        bounds.extend(
+            path.corners()
+                .into_iter()
+                .filter(|&c| c > 0.0 && c < length),
+        );
+        bounds.push(length);
+        let mut tables: Vec<Table> = Vec::with_capacity(bounds.len() - 1);
+        let mut options = *options;
+        for w in bounds.windows(2) {
+            let piece = Piece {
+                path,
+                start: w[0],
+                length: w[1] - w[0],
+            };
+            let table = Self::refine(&piece, robot, &options)?;
+            // The next piece continues the branch from where this one ends.
+            options.start_reference = table.eval(table.length).q;
+            tables.push(Table {
+                start: w[0],
+                ..table
+            });
+        }
+        let max_error = tables.iter().map(|t| t.max_error).fold(0.0, Real::max);
+        Ok(CartesianJointPath {
+            length,
+            corners: bounds[1..bounds.len() - 1].to_vec(),
+            tables,
+            max_error,
+        })
+    }
+
+    /// The table of one smooth piece, its intervals halved until it meets [`CARTESIAN_PATH_TOL`].
+    fn refine(path: &dyn Path, robot: &Robot, options: &NodeOptions) -> Result<Table> {
         let mut intervals = FIRST_INTERVALS;
         loop {
             let table = Self::tabulate(path, robot, options, intervals)?;
@@ -90,8 +171,9 @@ impl CartesianJointPath {
                 return Err(Error::invalid(
                     "path",
                     format!(
-                        "its joint-space form does not reach {CARTESIAN_PATH_TOL:e} rad with {intervals} intervals (error {:.3e} rad): a singularity on the path?",
-                        table.max_error
+                        "its joint-space form does not reach {CARTESIAN_PATH_TOL:e} rad with {intervals} intervals (error {:.3e} rad) on {}: a singularity on the path?",
+                        table.max_error,
+                        path.describe()
                     ),
                 ));
             }
@@ -104,7 +186,7 @@ impl CartesianJointPath {
         robot: &Robot,
         options: &NodeOptions,
         intervals: usize,
-    ) -> Result<CartesianJointPath> {
+    ) -> Result<Table> {
         let length = path.length();
         let h = length / intervals as Real;
         let step = THIRD_DERIVATIVE_STEP * length;
@@ -135,7 +217,8 @@ impl CartesianJointPath {
             nodes.push([q, d1, d2, d3]);
         }
         let coeffs: Vec<[Joints; 8]> = nodes.windows(2).map(|w| septic(&w[0], &w[1], h)).collect();
-        let mut table = CartesianJointPath {
+        let mut table = Table {
+            start: 0.0,
             length,
             h,
             coeffs,
@@ -157,37 +240,49 @@ impl CartesianJointPath {
         self.max_error
     }
 
-    /// The number of tabulated intervals.
+    /// The number of tabulated intervals, over all pieces.
     pub fn intervals(&self) -> usize {
-        self.coeffs.len()
+        self.tables.iter().map(|t| t.coeffs.len()).sum()
+    }
+
+    /// The number of smooth pieces (one more than the interior corners).
+    pub fn pieces(&self) -> usize {
+        self.tables.len()
+    }
+
+    /// Where piece `k` starts and its length [unit of s].
+    pub fn piece_span(&self, k: usize) -> (Real, Real) {
+        let t = &self.tables[k];
+        (t.start, t.length)
+    }
+
+    /// Piece `k` as a joint path of its own, its parameter from 0 at the piece's start.
+    pub fn piece(&self, k: usize) -> JointPiece<'_> {
+        JointPiece {
+            table: &self.tables[k],
+        }
     }
 }
 
-/// The septic Hermite coefficients on an interval of length `h` from `[q, q', q'', q''']` at both
-/// ends, in `t = (s - s_0) / h`.
-fn septic(a: &[Joints; 4], b: &[Joints; 4], h: Real) -> [Joints; 8] {
-    let (h2, h3) = (h * h, h * h * h);
-    let c0 = a[0];
-    let c1 = a[1] * h;
-    let c2 = a[2] * (h2 / 2.0);
-    let c3 = a[3] * (h3 / 6.0);
-    let r0 = b[0] - (c0 + c1 + c2 + c3);
-    let r1 = b[1] * h - (c1 + c2 * 2.0 + c3 * 3.0);
-    let r2 = b[2] * h2 - (c2 * 2.0 + c3 * 6.0);
-    let r3 = b[3] * h3 - c3 * 6.0;
-    // The inverse of the end-condition matrix of t^4..t^7 (values and three derivatives at t = 1).
-    let c4 = r0 * 35.0 - r1 * 15.0 + r2 * 2.5 - r3 / 6.0;
-    let c5 = r0 * -84.0 + r1 * 39.0 - r2 * 7.0 + r3 * 0.5;
-    let c6 = r0 * 70.0 - r1 * 34.0 + r2 * 6.5 - r3 * 0.5;
-    let c7 = r0 * -20.0 + r1 * 10.0 - r2 * 2.0 + r3 / 6.0;
-    [c0, c1, c2, c3, c4, c5, c6, c7]
+/// One smooth piece of a [`CartesianJointPath`], parametrised from its own start.
+#[derive(Debug, Clone, Copy)]
+pub struct JointPiece<'a> {
+    table: &'a Table,
 }
 
-impl JointPath for CartesianJointPath {
+impl JointPath for JointPiece<'_> {
     fn length(&self) -> Real {
-        self.length
+        self.table.length
     }
 
+    #[inline]
+    fn eval(&self, s: Real) -> JointPathPoint {
+        self.table.eval(s)
+    }
+}
+
+impl Table {
+    /// The table at `s` from the piece's start.
     #[inline]
     fn eval(&self, s: Real) -> JointPathPoint {
         let s = s.clamp(0.0, self.length);
@@ -219,5 +314,44 @@ impl JointPath for CartesianJointPath {
             d2: d2 * (inv * inv),
             d3: d3 * (inv * inv * inv),
         }
+    }
+}
+
+/// The septic Hermite coefficients on an interval of length `h` from `[q, q', q'', q''']` at both
+/// ends, in `t = (s - s_0) / h`.
+fn septic(a: &[Joints; 4], b: &[Joints; 4], h: Real) -> [Joints; 8] {
+    let (h2, h3) = (h * h, h * h * h);
+    let c0 = a[0];
+    let c1 = a[1] * h;
+    let c2 = a[2] * (h2 / 2.0);
+    let c3 = a[3] * (h3 / 6.0);
+    let r0 = b[0] - (c0 + c1 + c2 + c3);
+    let r1 = b[1] * h - (c1 + c2 * 2.0 + c3 * 3.0);
+    let r2 = b[2] * h2 - (c2 * 2.0 + c3 * 6.0);
+    let r3 = b[3] * h3 - c3 * 6.0;
+    // The inverse of the end-condition matrix of t^4..t^7 (values and three derivatives at t = 1).
+    let c4 = r0 * 35.0 - r1 * 15.0 + r2 * 2.5 - r3 / 6.0;
+    let c5 = r0 * -84.0 + r1 * 39.0 - r2 * 7.0 + r3 * 0.5;
+    let c6 = r0 * 70.0 - r1 * 34.0 + r2 * 6.5 - r3 * 0.5;
+    let c7 = r0 * -20.0 + r1 * 10.0 - r2 * 2.0 + r3 / 6.0;
+    [c0, c1, c2, c3, c4, c5, c6, c7]
+}
+
+impl JointPath for CartesianJointPath {
+    fn length(&self) -> Real {
+        self.length
+    }
+
+    #[inline]
+    fn eval(&self, s: Real) -> JointPathPoint {
+        let s = s.clamp(0.0, self.length);
+        // The piece whose start is the last at or before s (a corner belongs to the later piece).
+        let k = self.corners.partition_point(|&c| c <= s);
+        let t = &self.tables[k];
+        t.eval(s - t.start)
+    }
+
+    fn breakpoints(&self) -> &[Real] {
+        &self.corners
     }
 }

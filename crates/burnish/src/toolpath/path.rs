@@ -307,6 +307,17 @@ impl Path for ToolPath {
         }
     }
 
+    /// Every span end inside the path: the segments meet at corners (see the module docs).
+    fn corners(&self) -> Vec<Real> {
+        let n = self.spans.len();
+        self.spans
+            .iter()
+            .take(n.saturating_sub(1))
+            .map(|sp| sp.end)
+            .filter(|&e| e > 0.0 && e < self.length)
+            .collect()
+    }
+
     fn describe(&self) -> String {
         let passes = self
             .spans

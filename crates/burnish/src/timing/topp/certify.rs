@@ -164,7 +164,7 @@ pub(crate) fn certify(
                 }
             }
         }
-        if let (Some(v), Some(max)) = (ev.tcp_speed(&p.q, &values[0]), limits.tcp_speed_max) {
+        if let Some((v, max)) = ev.tcp_speed(pt.s, &p.q, &values[0]) {
             let r = v / max;
             let w = &mut worst[4];
             if r > w.ratio {

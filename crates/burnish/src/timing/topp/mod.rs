@@ -314,19 +314,119 @@ pub fn time_optimal(
     limits: &Limits,
     options: &Options,
 ) -> Result<Solution> {
+    time_optimal_capped(path, robot, limits, None, options)
+}
+
+/// A TCP speed limit that varies along a path, such as a scheduled feed
+/// ([`crate::process::FeedProfile`]): the timing may run slower where the joint limits bind (and
+/// reports the slowdown), never faster.
+pub trait SpeedCap: Send + Sync + std::fmt::Debug {
+    /// The highest TCP speed allowed at path parameter `s` [m/s]: finite and positive.
+    fn max_speed(&self, s: Real) -> Real;
+    /// The largest value of [`SpeedCap::max_speed`] over the path [m/s].
+    fn peak_speed(&self) -> Real;
+    /// Parameters where the cap's slope may jump (the nodes of a tabulated profile), increasing: the
+    /// timing's grid includes them, so that no grid segment straddles a kink that its interior
+    /// checks could miss. None by default.
+    fn kinks(&self) -> Vec<Real> {
+        Vec::new()
+    }
+}
+
+/// A joint path with a cap's kinks added to its breakpoints, so that the grid includes them.
+#[derive(Debug)]
+struct WithKinks<'a> {
+    path: &'a dyn JointPath,
+    breaks: Vec<Real>,
+}
+
+impl<'a> WithKinks<'a> {
+    /// `path` with the kinks of `cap` read from `start` (those inside the path), merged with its own
+    /// breakpoints.
+    fn new(path: &'a dyn JointPath, cap: &dyn SpeedCap, start: Real) -> WithKinks<'a> {
+        let length = path.length();
+        let mut breaks: Vec<Real> = cap
+            .kinks()
+            .into_iter()
+            .map(|k| k - start)
+            .filter(|&k| k > 0.0 && k < length)
+            .chain(path.breakpoints().iter().copied())
+            .collect();
+        breaks.sort_by(|a, b| a.total_cmp(b));
+        breaks.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * length);
+        WithKinks { path, breaks }
+    }
+}
+
+impl JointPath for WithKinks<'_> {
+    fn length(&self) -> Real {
+        self.path.length()
+    }
+    #[inline]
+    fn eval(&self, s: Real) -> crate::timing::joint_path::JointPathPoint {
+        self.path.eval(s)
+    }
+    #[inline]
+    fn eval_sweep(&self, s: Real, hint: &mut usize) -> crate::timing::joint_path::JointPathPoint {
+        self.path.eval_sweep(s, hint)
+    }
+    fn breakpoints(&self) -> &[Real] {
+        &self.breaks
+    }
+}
+
+/// [`time_optimal`] with the TCP speed also capped by `cap(s)` along the path (with
+/// `limits.tcp_speed_max` as well, the tighter of the two holds; without it, `cap`'s peak is the cap
+/// where the profile is not tighter).
+///
+/// # Errors
+/// As [`time_optimal`]; [`Error::InvalidInput`] for a cap that is not finite and positive at some
+/// grid point, or without a robot.
+pub fn time_optimal_capped(
+    path: &dyn JointPath,
+    robot: Option<&Robot>,
+    limits: &Limits,
+    cap: Option<&dyn SpeedCap>,
+    options: &Options,
+) -> Result<Solution> {
+    let mut limits = *limits;
+    if let Some(c) = cap {
+        let peak = c.peak_speed();
+        if !(peak.is_finite() && peak > 0.0) {
+            return Err(Error::invalid(
+                "limits.tcp_speed_profile",
+                format!("its peak must be finite and positive, got {peak} m/s"),
+            ));
+        }
+        limits.tcp_speed_max = Some(limits.tcp_speed_max.map_or(peak, |v| v.min(peak)));
+    }
+    let limits = &limits;
     limits.validate()?;
     check_options(path, options)?;
-    let mut ev = Evaluator::new(path, robot, limits)?;
+    if let Some(c) = cap {
+        // The profile's own values, at its grid and breakpoints, before any solve relies on them.
+        for &s in path.breakpoints().iter().chain(grid(path, 1001).iter()) {
+            let v = c.max_speed(s);
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::invalid(
+                    "limits.tcp_speed_profile",
+                    format!("must be finite and positive, got {v} m/s at s = {s}"),
+                ));
+            }
+        }
+    }
+    let mut ev = Evaluator::new(path, robot, limits)?.with_cap(cap);
     if limits.qddd_max.is_some() {
         // The second-order optimum under the same velocity, acceleration and torque limits: the
         // first reference of the jerk-limited programs and the yardstick of its penalty.
-        let second = time_optimal(
+        let second = time_optimal_capped(
             path,
             robot,
             &Limits {
                 qddd_max: None,
                 ..*limits
             },
+            cap,
             options,
         )?;
         let n = options
@@ -399,6 +499,159 @@ pub fn time_cartesian(
     law: Law,
     options: &Options,
 ) -> Result<CartesianTiming> {
+    let limits = law_limits(limits, law)?;
+    let joint_path = CartesianJointPath::new(path, robot, node_options)?;
+    let solution = time_pieces(&joint_path, robot, &limits, None, options)?;
+    Ok(CartesianTiming {
+        joint_path,
+        solution,
+    })
+}
+
+/// A [`SpeedCap`] read from `start` on: the cap of one piece of a path.
+#[derive(Debug)]
+struct ShiftedCap<'a> {
+    cap: &'a dyn SpeedCap,
+    start: Real,
+}
+
+impl SpeedCap for ShiftedCap<'_> {
+    fn max_speed(&self, s: Real) -> Real {
+        self.cap.max_speed(self.start + s)
+    }
+    fn peak_speed(&self) -> Real {
+        self.cap.peak_speed()
+    }
+    fn kinks(&self) -> Vec<Real> {
+        self.cap
+            .kinks()
+            .into_iter()
+            .map(|k| k - self.start)
+            .collect()
+    }
+}
+
+/// [`time_optimal_capped`] on each smooth piece of `jp`, at rest at every corner between them (the
+/// TCP cannot turn a corner at speed with finite joint acceleration), joined into one solution:
+/// the slowdowns and the certificate's extremes in the whole path's `s` and `t`.
+fn time_pieces(
+    jp: &CartesianJointPath,
+    robot: &Robot,
+    limits: &Limits,
+    cap: Option<&dyn SpeedCap>,
+    options: &Options,
+) -> Result<Solution> {
+    let n = jp.pieces();
+    if n == 1 {
+        return match cap {
+            Some(c) => time_optimal_capped(
+                &WithKinks::new(jp, c, 0.0),
+                Some(robot),
+                limits,
+                cap,
+                options,
+            ),
+            None => time_optimal_capped(jp, Some(robot), limits, None, options),
+        };
+    }
+    let mut parts = Vec::with_capacity(n);
+    for k in 0..n {
+        let (start, length) = jp.piece_span(k);
+        let shifted = cap.map(|c| ShiftedCap { cap: c, start });
+        let o = Options {
+            sd_start: if k == 0 { options.sd_start } else { 0.0 },
+            sd_end: if k + 1 == n { options.sd_end } else { 0.0 },
+            ..*options
+        };
+        let piece = jp.piece(k);
+        let kinked = cap.map(|c| WithKinks::new(&piece, c, start));
+        let path: &dyn JointPath = match &kinked {
+            Some(w) => w,
+            None => &piece,
+        };
+        let sol = time_optimal_capped(
+            path,
+            Some(robot),
+            limits,
+            shifted.as_ref().map(|c| c as &dyn SpeedCap),
+            &o,
+        )
+        .map_err(|e| match e {
+            Error::Infeasible { s, reason } => Error::Infeasible {
+                s: start + s,
+                reason: format!(
+                    "{reason} (on piece {} of {n}, s = {:.4} to {:.4} m)",
+                    k + 1,
+                    start,
+                    start + length
+                ),
+            },
+            e => e.within(format!(
+                "piece {} of {n} of the path (s = {:.4} to {:.4} m)",
+                k + 1,
+                start,
+                start + length
+            )),
+        })?;
+        parts.push((start, sol));
+    }
+    Ok(join_solutions(&parts))
+}
+
+/// Solutions of consecutive pieces (each with the parameter where it starts) as one.
+fn join_solutions(parts: &[(Real, Solution)]) -> Solution {
+    let scalings: Vec<(Real, &PathScaling)> = parts
+        .iter()
+        .map(|(s0, p)| (*s0, p.scaling.as_ref()))
+        .collect();
+    let mut slowdowns = Vec::new();
+    let mut extremes: Vec<Extreme> = Vec::new();
+    let (mut t0, mut samples, mut gridpoints, mut tightened) = (0.0, 0, 0, 0);
+    let mut second: Option<Real> = Some(0.0);
+    for (s0, p) in parts {
+        slowdowns.extend(p.slowdowns.iter().map(|z| Slowdown {
+            s_start: z.s_start + s0,
+            s_end: z.s_end + s0,
+            s_lowest: z.s_lowest + s0,
+            ..*z
+        }));
+        for e in &p.certificate.extremes {
+            let shifted = Extreme {
+                t: e.t + t0,
+                s: e.s + s0,
+                ..*e
+            };
+            match extremes.iter_mut().find(|x| x.limit == e.limit) {
+                Some(x) if e.ratio > x.ratio => *x = shifted,
+                Some(_) => {}
+                None => extremes.push(shifted),
+            }
+        }
+        samples += p.certificate.samples;
+        gridpoints += p.gridpoints;
+        tightened += p.tightened_segments;
+        second = match (second, p.second_order_duration) {
+            (Some(a), Some(b)) => Some(a + b),
+            _ => None,
+        };
+        t0 += p.duration();
+    }
+    Solution {
+        scaling: Arc::new(PathScaling::concat(&scalings)),
+        slowdowns,
+        gridpoints,
+        second_order_duration: second,
+        certificate: Certificate {
+            period_s: parts[0].1.certificate.period_s,
+            samples,
+            extremes,
+        },
+        tightened_segments: tightened,
+    }
+}
+
+/// The limits of a [`Law`]: a TCP cap at the feed for [`Law::Feed`].
+fn law_limits(limits: &Limits, law: Law) -> Result<Limits> {
     let mut limits = *limits;
     if let Law::Feed { speed } = law {
         if !(speed.is_finite() && speed > 0.0) {
@@ -413,12 +666,31 @@ pub fn time_cartesian(
         limits.tcp_speed_max = Some(speed);
     }
     limits.validate()?;
-    let joint_path = CartesianJointPath::new(path, robot, node_options)?;
-    let solution = time_optimal(&joint_path, Some(robot), &limits, options)?;
-    Ok(CartesianTiming {
-        joint_path,
-        solution,
-    })
+    Ok(limits)
+}
+
+impl CartesianTiming {
+    /// The same joint path timed again under `law` with the TCP speed also capped by `cap` along
+    /// the path (a scheduled feed as the upper bound, [`time_optimal_capped`]); the IK is not
+    /// solved again.
+    ///
+    /// # Errors
+    /// As [`time_cartesian`] and [`time_optimal_capped`].
+    pub fn retimed(
+        &self,
+        robot: &Robot,
+        limits: &Limits,
+        law: Law,
+        cap: &dyn SpeedCap,
+        options: &Options,
+    ) -> Result<CartesianTiming> {
+        let limits = law_limits(limits, law)?;
+        let solution = time_pieces(&self.joint_path, robot, &limits, Some(cap), options)?;
+        Ok(CartesianTiming {
+            joint_path: self.joint_path.clone(),
+            solution,
+        })
+    }
 }
 
 fn check_options(path: &dyn JointPath, o: &Options) -> Result<()> {
@@ -757,10 +1029,11 @@ impl Interior {
         let mut hint = 0;
         for w in g.windows(2) {
             for f in INTERIOR_FRACTIONS {
-                let p = ev.path.eval_sweep(w[0] + f * (w[1] - w[0]), &mut hint);
-                ev.compact_into(&p, active, &mut data);
+                let s = w[0] + f * (w[1] - w[0]);
+                let p = ev.path.eval_sweep(s, &mut hint);
+                ev.compact_into(s, &p, active, &mut data);
                 if jerk {
-                    let r = ev.rows_of(&p);
+                    let r = ev.rows_of(s, &p);
                     data.extend(r.j.iter().flatten());
                 }
             }

@@ -15,6 +15,7 @@ use crate::error::{Error, Result};
 use crate::math::{DOF, Joints, Real};
 use crate::robot::Robot;
 use crate::timing::joint_path::{JointPath, JointPathPoint};
+use crate::timing::topp::SpeedCap;
 
 use super::{LimitKind, Limits};
 
@@ -77,6 +78,7 @@ pub(crate) struct Evaluator<'a> {
     inv_j: Option<Joints>,
     inv_tau: Option<Joints>,
     inv_tcp: Option<Real>,
+    cap: Option<&'a dyn SpeedCap>,
     ws: Workspace,
 }
 
@@ -116,25 +118,43 @@ impl<'a> Evaluator<'a> {
             inv_j: limits.qddd_max.as_ref().map(inv),
             inv_tau: limits.tau_max.as_ref().map(inv),
             inv_tcp: limits.tcp_speed_max.map(|v| 1.0 / v),
+            cap: None,
             ws: Workspace::new(),
+        })
+    }
+
+    /// With a TCP speed cap that varies along the path, below `limits.tcp_speed_max` (which must be
+    /// set): the TCP row at `s` is the tighter of the two.
+    pub fn with_cap(mut self, cap: Option<&'a dyn SpeedCap>) -> Self {
+        self.cap = cap;
+        self
+    }
+
+    /// The inverse TCP speed limit at `s` [s/m], when there is one.
+    #[inline]
+    pub fn inv_tcp_at(&self, s: Real) -> Option<Real> {
+        let inv = self.inv_tcp?;
+        Some(match self.cap {
+            Some(c) => inv.max(1.0 / c.max_speed(s)),
+            None => inv,
         })
     }
 
     /// The path point and its rows at `s`.
     pub fn rows(&mut self, s: Real) -> (JointPathPoint, Rows) {
         let p = self.path.eval(s);
-        let r = self.rows_of(&p);
+        let r = self.rows_of(s, &p);
         (p, r)
     }
 
-    /// The rows at a path point.
-    pub fn rows_of(&mut self, p: &JointPathPoint) -> Rows {
+    /// The rows at a path point, at parameter `s`.
+    pub fn rows_of(&mut self, s: Real, p: &JointPathPoint) -> Rows {
         let mut r = Rows::default();
         for j in 0..DOF {
             let v = p.d1[j] * self.inv_v[j];
             r.xb[j] = v * v;
         }
-        if let (Some(inv), Some(robot)) = (self.inv_tcp, self.robot) {
+        if let (Some(inv), Some(robot)) = (self.inv_tcp_at(s), self.robot) {
             let jac = robot.jacobian(&p.q);
             let pd = jac.fixed_rows::<3>(0) * p.d1;
             r.xb[DOF] = pd.norm_squared() * inv * inv;
@@ -167,20 +187,26 @@ impl<'a> Evaluator<'a> {
 
     /// The first-order rows and `(alpha, beta, gamma)` of the `active` second-order rows at a path
     /// point, appended to `out` (the compact form of [`Evaluator::rows_of`] the interior checks use).
-    pub fn compact_into(&mut self, p: &JointPathPoint, active: &[usize], out: &mut Vec<Real>) {
+    pub fn compact_into(
+        &mut self,
+        s: Real,
+        p: &JointPathPoint,
+        active: &[usize],
+        out: &mut Vec<Real>,
+    ) {
         let mut xb = [0.0; NV];
         for j in 0..DOF {
             let v = p.d1[j] * self.inv_v[j];
             xb[j] = v * v;
         }
-        if let (Some(inv), Some(robot)) = (self.inv_tcp, self.robot) {
+        if let (Some(inv), Some(robot)) = (self.inv_tcp_at(s), self.robot) {
             let pd = robot.jacobian(&p.q).fixed_rows::<3>(0) * p.d1;
             xb[DOF] = pd.norm_squared() * inv * inv;
         }
         out.extend_from_slice(&xb);
         let torque = active.iter().any(|&k| k >= DOF);
         if torque {
-            let r = self.rows_of(p);
+            let r = self.rows_of(s, p);
             for &k in active {
                 out.extend_from_slice(&[r.a[k], r.b[k], r.c[k]]);
             }
@@ -201,10 +227,14 @@ impl<'a> Evaluator<'a> {
         rnea(robot, &mut self.ws, q, qd, qdd).ok().copied()
     }
 
-    /// The TCP speed [m/s] at a joint state, or `None` without a TCP limit.
-    pub fn tcp_speed(&self, q: &Joints, qd: &Joints) -> Option<Real> {
-        self.inv_tcp?;
+    /// The TCP speed [m/s] at a joint state at parameter `s` and its limit there [m/s], or `None`
+    /// without a TCP limit.
+    pub fn tcp_speed(&self, s: Real, q: &Joints, qd: &Joints) -> Option<(Real, Real)> {
+        let inv = self.inv_tcp_at(s)?;
         let robot = self.robot?;
-        Some((robot.jacobian(q).fixed_rows::<3>(0) * qd).norm())
+        Some((
+            (robot.jacobian(q).fixed_rows::<3>(0) * qd).norm(),
+            1.0 / inv,
+        ))
     }
 }

@@ -116,6 +116,31 @@ impl Piece {
 impl PathScaling {
     /// The segment containing time `t` (clamped).
     #[inline]
+    /// Scalings of consecutive path pieces joined into one: piece `k` starts at parameter
+    /// `parts[k].0` and where the one before it ends in time. Each must end where the next starts and
+    /// at the speed it starts with (at rest at a corner); the shared grid point is kept once.
+    pub(crate) fn concat(parts: &[(Real, &PathScaling)]) -> PathScaling {
+        let points: usize = parts.iter().map(|(_, p)| p.s.len()).sum();
+        let (mut s, mut t, mut sd) = (
+            Vec::with_capacity(points),
+            Vec::with_capacity(points),
+            Vec::with_capacity(points),
+        );
+        let mut pieces = Vec::with_capacity(points);
+        let mut t0 = 0.0;
+        for (k, (s0, p)) in parts.iter().enumerate() {
+            let skip = usize::from(k > 0);
+            for i in skip..p.s.len() {
+                s.push(s0 + p.s[i]);
+                t.push(t0 + p.t[i]);
+                sd.push(p.sd[i]);
+            }
+            pieces.extend_from_slice(&p.pieces);
+            t0 += p.t[p.t.len() - 1];
+        }
+        PathScaling { s, t, sd, pieces }
+    }
+
     pub(crate) fn segment_at(&self, t: Real) -> usize {
         let n = self.pieces.len();
         self.t.partition_point(|&x| x <= t).clamp(1, n) - 1
@@ -140,6 +165,10 @@ impl PathScaling {
     fn tau_at(&self, i: usize, sigma: Real) -> Real {
         let h = self.t[i + 1] - self.t[i];
         let sd0 = self.sd[i];
+        // At the grid point itself, also from rest (where the formula below would give 0 / 0).
+        if sigma <= 0.0 {
+            return 0.0;
+        }
         if let Piece::Affine { u, w } = self.pieces[i]
             && w == 0.0
         {
