@@ -165,19 +165,71 @@ pub fn text_summary(r: &Plan, summary: &Summary, color: bool) -> String {
             "{:<26} {:>14} {:>13} {:>10}",
             "removal ([process])", "mean [um]", "PV/mean [%]", "coverage"
         );
+        let head = if r.setup.schedule.is_some() {
+            format!("{head} {:>18}", "residual RMS [um]")
+        } else {
+            head
+        };
         let _ = writeln!(s, "{}", st.bold(&head));
         for (m, rm) in r.methods.iter().zip(removal) {
             let u = &rm.summary.uniformity;
             let label = format!("{:<26}", m.kind().label());
+            let residual = rm
+                .summary
+                .residual
+                .as_ref()
+                .map(|x| format!(" {:>18.4}", x.rms_um))
+                .unwrap_or_default();
             let _ = writeln!(
                 s,
-                "{} {:>14.4} {:>13.1} {:>9.1}%",
+                "{} {:>14.4} {:>13.1} {:>9.1}%{residual}",
                 st.method(m.kind(), &label),
                 u.mean_um,
                 u.pv_over_mean_percent,
                 u.coverage * 100.0
             );
         }
+    }
+    if let Some(sched) = &r.setup.schedule {
+        let x = &sched.summary;
+        let p = &x.planned;
+        let target = if x.target == "uniform" {
+            format!("uniform {:.4} um", p.target_mean_um)
+        } else {
+            format!(
+                "{} (RMS {:.4} um about its mean)",
+                x.target, p.target_rms_um
+            )
+        };
+        let _ = writeln!(s);
+        let _ = writeln!(s, "{}", st.bold(&format!("feed schedule: target {target}")));
+        let _ = writeln!(
+            s,
+            "  {} nodes {:.2} mm apart; feed {:.2} to {:.2} mm/s within [{}, {}] mm/s",
+            x.nodes,
+            x.node_spacing_mm,
+            p.feed_range_mm_s[0],
+            p.feed_range_mm_s[1],
+            x.feed_bounds_mm_s[0],
+            x.feed_bounds_mm_s[1]
+        );
+        let _ = writeln!(
+            s,
+            "  planned residual RMS about its mean {:.4} um at the best constant feed -> {:.4} um scheduled ({} iterations)",
+            p.rms_before_um,
+            p.rms_after_um.last().copied().unwrap_or(p.rms_before_um),
+            p.iterations
+        );
+        let slow = r
+            .setup
+            .limit_timing
+            .as_ref()
+            .map_or(0, |t| t.slowdowns.len());
+        let _ = writeln!(
+            s,
+            "  duration {:.2} s unscheduled -> {:.2} s following the schedule; {slow} zone(s) below it where a limit binds",
+            x.unscheduled_duration_s, x.scheduled_duration_s
+        );
     }
     if let EnergyPlan::Skipped(why) = &r.setup.energy {
         let _ = writeln!(s);

@@ -984,3 +984,51 @@ fn process_on_the_panel_colours_the_part_and_fills_the_summary() {
         assert!(html.contains(label), "the report lacks {label:?}");
     }
 }
+
+#[test]
+fn the_schedule_example_follows_its_scheduled_feed_and_says_so() {
+    // Issue 13 item 4 as a user runs it: examples/panel-schedule.toml schedules the feed for a
+    // uniform 0.5 um on the panel; the timing follows it within the limits.
+    let dir = tempdir("panel-schedule");
+    let examples = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    for f in ["panel.stl", "panel-schedule.toml"] {
+        std::fs::copy(examples.join(f), dir.join(f)).unwrap();
+    }
+    let o = run_in(&dir, &["plan", "panel-schedule.toml", "--out", "out"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.contains("feed schedule: target uniform 0.5000 um"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("residual RMS [um]"), "{stdout}");
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
+            .unwrap();
+    let s = &v["schedule"];
+    let [lo, hi] = [0, 1].map(|k| s["planned"]["feed_range_mm_s"][k].as_f64().unwrap());
+    assert!(lo >= 4.0 - 1e-9 && hi <= 40.0 + 1e-9, "{s}");
+    assert!(s["scheduled_duration_s"].as_f64() > s["unscheduled_duration_s"].as_f64());
+    for m in ["bspline", "cartesian"] {
+        let r = &v["methods"][m]["removal"];
+        let mean = r["residual"]["mean_depth_um"].as_f64().unwrap();
+        assert!((mean - 0.5).abs() < 0.05, "{m}: mean {mean} um");
+        assert_eq!(
+            v["methods"][m]["limit_violations"]
+                .as_array()
+                .unwrap()
+                .len(),
+            0
+        );
+        for plot in ["removal", "residual"] {
+            let svg =
+                std::fs::read_to_string(dir.join(format!("out/plots/{plot}_{m}.svg"))).unwrap();
+            assert!(svg.starts_with("<svg"), "{plot}_{m}.svg");
+        }
+    }
+    let feed = std::fs::read_to_string(dir.join("out/plots/feed.svg")).unwrap();
+    assert!(
+        feed.contains("scheduled feed"),
+        "the feed plot lacks the schedule"
+    );
+}

@@ -484,49 +484,127 @@ pub fn plots(r: &Plan) -> Vec<NamedFigure> {
     figs
 }
 
-/// Every method's removal depth on a plane grid (`[process]` on a helix, line or arc job):
-/// `plots/removal_<method>.svg`. A mesh job's per-vertex depth is the 3D view's field instead.
+/// Every method's removal depth as a heat map: on the plane grid of a helix, line or arc job, or a
+/// top view of a mesh job's per-vertex depth binned in the workpiece x-y plane
+/// (`plots/removal_<method>.svg`); with a feed schedule also the residual `target + offset - depth`
+/// over the schedule's region (`plots/residual_<method>.svg`).
 fn removal_figures(r: &Plan) -> Vec<NamedFigure> {
-    use crate::removal::{GridField, heatmap_svg};
+    use crate::removal::{BinnedField, GridField, heatmap_svg};
     use burnish::process::DepthField;
     let Some(removal) = &r.removal else {
         return Vec::new();
     };
-    r.methods
-        .iter()
-        .zip(removal)
-        .filter_map(|(m, rm)| {
-            let DepthField::Grid(map) = &rm.depth else {
-                return None;
-            };
-            let g = &map.grid;
-            let um: Vec<f64> = map.depth.iter().map(|d| d * 1e6).collect();
-            let [x0, y0] = g.origin();
-            let u = &rm.summary.uniformity;
-            Some(NamedFigure {
-                file: format!("removal_{}", m.kind().name()),
-                caption: format!(
-                    "{}: removal depth on the workpiece x-y plane (mean {:.4} um, PV/mean {:.1} %, coverage {:.1} %).",
-                    m.kind().label(),
-                    u.mean_um,
-                    u.pv_over_mean_percent,
-                    u.coverage * 100.0
-                ),
-                svg: heatmap_svg(
-                    &format!("{}: removal depth", m.kind().label()),
-                    "depth [um]",
+    // A field per surface point as a heat map: the grid itself, or the mesh's vertices binned.
+    let heat = |title: &str, label: &str, values: &[f64], depth: &DepthField| -> Option<String> {
+        match depth {
+            DepthField::Grid(map) => {
+                let g = &map.grid;
+                let [x0, y0] = g.origin();
+                Some(heatmap_svg(
+                    title,
+                    label,
                     &GridField {
                         x0_mm: x0 * 1e3,
                         y0_mm: y0 * 1e3,
                         spacing_mm: g.spacing() * 1e3,
                         nx: g.nx(),
                         ny: g.ny(),
-                        values: &um,
+                        values,
                     },
+                ))
+            }
+            DepthField::Points(_) => {
+                let mesh = r.setup.mesh.as_ref()?;
+                let xy: Vec<[f64; 2]> = mesh
+                    .mesh
+                    .vertices()
+                    .iter()
+                    .map(|p| [p.x * 1e3, p.y * 1e3])
+                    .collect();
+                let binned = BinnedField::new(&xy, values)?;
+                Some(heatmap_svg(title, label, &binned.grid()))
+            }
+        }
+    };
+    let mut figs = Vec::new();
+    for (m, rm) in r.methods.iter().zip(removal) {
+        let um: Vec<f64> = rm.depth.values().iter().map(|d| d * 1e6).collect();
+        let u = &rm.summary.uniformity;
+        let (place, view) = match rm.depth {
+            DepthField::Grid(_) => ("on the workpiece x-y plane", ""),
+            DepthField::Points(_) => (
+                "on the part's vertices",
+                ", seen from above (workpiece +z), binned in x-y",
+            ),
+        };
+        if let Some(svg) = heat(
+            &format!("{}: removal depth", m.kind().label()),
+            "depth [um]",
+            &um,
+            &rm.depth,
+        ) {
+            figs.push(NamedFigure {
+                file: format!("removal_{}", m.kind().name()),
+                caption: format!(
+                    "{}: removal depth {place}{view} (mean {:.4} um, PV/mean {:.1} %, coverage {:.1} %).",
+                    m.kind().label(),
+                    u.mean_um,
+                    u.pv_over_mean_percent,
+                    u.coverage * 100.0
                 ),
-            })
-        })
-        .collect()
+                svg,
+            });
+        }
+        let (Some(sched), Some(res)) = (&r.setup.schedule, &rm.summary.residual) else {
+            continue;
+        };
+        let depth = rm.depth.values();
+        let inside = || {
+            sched
+                .target
+                .iter()
+                .zip(depth)
+                .zip(&sched.region)
+                .filter(|(_, m)| **m)
+                .map(|((t, d), _)| t - d)
+        };
+        let n = inside().count().max(1) as f64;
+        let offset = if sched.up_to_constant {
+            -inside().sum::<f64>() / n
+        } else {
+            0.0
+        };
+        let residual: Vec<f64> = sched
+            .target
+            .iter()
+            .zip(depth)
+            .zip(&sched.region)
+            .map(|((t, d), &m)| if m { (t + offset - d) * 1e6 } else { f64::NAN })
+            .collect();
+        if let Some(svg) = heat(
+            &format!("{}: residual to the target", m.kind().label()),
+            "target + offset - depth [um]",
+            &residual,
+            &rm.depth,
+        ) {
+            figs.push(NamedFigure {
+                file: format!("residual_{}", m.kind().name()),
+                caption: format!(
+                    "{}: residual of the executed removal to the schedule's target ({}) {place}{view}, over the region (RMS about its mean {:.4} um{}).",
+                    m.kind().label(),
+                    sched.summary.target,
+                    res.rms_about_mean_um,
+                    if sched.up_to_constant {
+                        format!(", {:.1} % of the target's", res.ratio_to_target * 100.0)
+                    } else {
+                        String::new()
+                    }
+                ),
+                svg,
+            });
+        }
+    }
+    figs
 }
 
 /// The TCP feed of every method along the path with the limit-aware timing's slowdown zones (laws
@@ -568,6 +646,22 @@ fn feed_figure(r: &Plan) -> Option<NamedFigure> {
             }
         })
         .collect::<Vec<_>>();
+    let mut series = series;
+    if let Some(sched) = &r.setup.schedule {
+        // The scheduled feed, the timing's upper bound: where a method runs below it, a joint
+        // limit binds (a shaded zone).
+        series.push(FeedSeries {
+            name: "scheduled feed ([process] target)".into(),
+            color: plotters::style::RGBColor(204, 121, 167),
+            t_s: sched
+                .nodes
+                .iter()
+                .map(|n| r.setup.timing.time_at(n[0]))
+                .collect(),
+            s_m: sched.nodes.iter().map(|n| n[0]).collect(),
+            feed_m_s: sched.nodes.iter().map(|n| n[1]).collect(),
+        });
+    }
     let zones = lt
         .map(|t| {
             t.slowdowns
@@ -585,7 +679,12 @@ fn feed_figure(r: &Plan) -> Option<NamedFigure> {
                 .collect::<Vec<_>>()
         })
         .unwrap_or_default();
-    let law = lt.map_or("mesh passes".to_string(), |t| format!("law \"{}\"", t.law));
+    let law = lt.map_or("mesh passes".to_string(), |t| format!("law \"{}\"", t.law))
+        + if r.setup.schedule.is_some() {
+            ", following the scheduled feed"
+        } else {
+            ""
+        };
     Some(NamedFigure {
         file: "feed".into(),
         caption: format!(

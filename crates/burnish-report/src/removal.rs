@@ -77,6 +77,87 @@ fn blocks(f: &GridField<'_>) -> (usize, usize, usize, Vec<f64>) {
     (cx, cy, b, means)
 }
 
+/// A field known at scattered points (a mesh's vertices), binned onto a grid in x-y for a top view:
+/// each cell holds the mean of the points in it (none: not drawn). The cell is 1.5 times the mean
+/// point spacing (from the points' bounding box and count), at least [`MAX_CELLS`] / 4 and at most
+/// [`MAX_CELLS`] cells along the longer side, so that nearly every cell inside the part holds a point.
+#[derive(Debug, Clone)]
+pub struct BinnedField {
+    /// x of the first column's centre [mm].
+    pub x0_mm: f64,
+    /// y of the first row's centre [mm].
+    pub y0_mm: f64,
+    /// Cell size [mm].
+    pub spacing_mm: f64,
+    /// Columns.
+    pub nx: usize,
+    /// Rows.
+    pub ny: usize,
+    /// Cell means (NaN where no point falls), `nx * ny`.
+    pub values: Vec<f64>,
+}
+
+impl BinnedField {
+    /// Bins `values` at the points `xy_mm` (non-finite pairs skipped); `None` without a finite one.
+    pub fn new(xy_mm: &[[f64; 2]], values: &[f64]) -> Option<BinnedField> {
+        let pts: Vec<([f64; 2], f64)> = xy_mm
+            .iter()
+            .zip(values)
+            .filter(|(p, v)| p[0].is_finite() && p[1].is_finite() && v.is_finite())
+            .map(|(p, v)| (*p, *v))
+            .collect();
+        if pts.is_empty() {
+            return None;
+        }
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for (p, _) in &pts {
+            for d in 0..2 {
+                lo[d] = lo[d].min(p[d]);
+                hi[d] = hi[d].max(p[d]);
+            }
+        }
+        let (w, h) = ((hi[0] - lo[0]).max(1e-9), (hi[1] - lo[1]).max(1e-9));
+        let side = w.max(h);
+        let spacing = (1.5 * (w * h / pts.len() as f64).sqrt())
+            .clamp(side / MAX_CELLS as f64, side / (MAX_CELLS / 4) as f64);
+        let (nx, ny) = (
+            ((w / spacing).floor() as usize + 1).max(1),
+            ((h / spacing).floor() as usize + 1).max(1),
+        );
+        let (mut sum, mut count) = (vec![0.0; nx * ny], vec![0usize; nx * ny]);
+        for (p, v) in &pts {
+            let i = (((p[0] - lo[0]) / spacing).floor() as usize).min(nx - 1);
+            let j = (((p[1] - lo[1]) / spacing).floor() as usize).min(ny - 1);
+            sum[j * nx + i] += v;
+            count[j * nx + i] += 1;
+        }
+        Some(BinnedField {
+            x0_mm: lo[0] + 0.5 * spacing,
+            y0_mm: lo[1] + 0.5 * spacing,
+            spacing_mm: spacing,
+            nx,
+            ny,
+            values: sum
+                .iter()
+                .zip(&count)
+                .map(|(s, &c)| if c > 0 { s / c as f64 } else { f64::NAN })
+                .collect(),
+        })
+    }
+
+    /// The binned field as a [`GridField`].
+    pub fn grid(&self) -> GridField<'_> {
+        GridField {
+            x0_mm: self.x0_mm,
+            y0_mm: self.y0_mm,
+            spacing_mm: self.spacing_mm,
+            nx: self.nx,
+            ny: self.ny,
+            values: &self.values,
+        }
+    }
+}
+
 /// The field as a heat map with a colour bar labelled `label` (with its unit, e.g. `"depth [um]"`).
 pub fn heatmap_svg(title: &str, label: &str, field: &GridField<'_>) -> String {
     let mut svg = String::new();
@@ -164,6 +245,29 @@ fn draw_heatmap(svg: &mut String, title: &str, label: &str, field: &GridField<'_
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn scattered_points_bin_to_their_cell_means() {
+        // A 21 x 11 lattice 1 mm apart, the value its x: every cell averages the x inside it.
+        let mut xy = Vec::new();
+        let mut v = Vec::new();
+        for j in 0..11 {
+            for i in 0..21 {
+                xy.push([i as f64, j as f64]);
+                v.push(i as f64);
+            }
+        }
+        let b = BinnedField::new(&xy, &v).unwrap();
+        assert!((b.spacing_mm - 1.5).abs() < 1e-12, "{}", b.spacing_mm);
+        assert_eq!((b.nx, b.ny), (14, 7));
+        // Cell 0 holds x = 0 and 1; cell 1 holds x = 2 (1.5 <= x < 3).
+        assert_eq!(b.values[0], 0.5);
+        assert_eq!(b.values[1], 2.0);
+        assert!(b.values.iter().all(|x| x.is_finite()));
+        assert!(BinnedField::new(&[[f64::NAN, 0.0]], &[1.0]).is_none());
+        let svg = heatmap_svg("t", "depth [um]", &b.grid());
+        assert!(svg.starts_with("<svg"));
+    }
 
     #[test]
     fn heatmap_is_an_svg_with_block_means() {

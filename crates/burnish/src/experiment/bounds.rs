@@ -18,6 +18,8 @@ pub const MAX_LIMIT_CHECKS: usize = 20_000_000;
 pub const MAX_ANIMATION_FRAMES: usize = 100_000;
 /// Largest number of joint targets in one RAPID module.
 pub const MAX_RAPID_TARGETS: usize = 250_000;
+/// Most feed-scheduling passes (`[process] iterations`): each re-simulates the whole path.
+pub const MAX_SCHEDULE_PASSES: usize = 20;
 /// Largest Monte Carlo workspace cloud embedded in the report (`report.workspace_samples`).
 pub const MAX_REPORT_WORKSPACE_SAMPLES: usize = 1_000_000;
 /// Largest Monte Carlo workspace cloud of `burnish workspace --samples`.

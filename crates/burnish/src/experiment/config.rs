@@ -597,6 +597,36 @@ pub struct LimitTiming {
     pub limits_source: String,
 }
 
+/// A limit-aware timing and what it was solved under (to time the same joint path again).
+struct LimitSolve {
+    solved: crate::timing::topp::CartesianTiming,
+    limits: crate::timing::topp::Limits,
+    law: crate::timing::topp::Law,
+    options: crate::timing::topp::Options,
+    source: String,
+}
+
+impl LimitSolve {
+    /// The summary's `timing` of this solve under law `law_name`.
+    fn report(&self, law_name: &str) -> LimitTiming {
+        use crate::timing::topp::Law;
+        let s = &self.solved.solution;
+        LimitTiming {
+            law: law_name.to_string(),
+            feed_mm_s: match self.law {
+                Law::Feed { speed } => Some(speed * 1e3),
+                Law::TimeOptimal => None,
+            },
+            duration_s: s.duration(),
+            gridpoints: s.gridpoints,
+            slowdowns: s.slowdowns.clone(),
+            jerk_penalty: s.jerk_penalty(),
+            certificate: s.certificate.clone(),
+            limits_source: self.source.clone(),
+        }
+    }
+}
+
 /// `[nodes]`: how many nodes and how their joint states are checked.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -794,6 +824,8 @@ pub struct Setup {
     pub limit_timing: Option<LimitTiming>,
     /// The removal evaluation of `[process]`, when the section is present.
     pub process: Option<ProcessSetup>,
+    /// The feed schedule the timing follows (`[process] target` or `target_file`).
+    pub schedule: Option<super::schedule::FeedSchedule>,
 }
 
 /// The checked `[process]` section in SI units.
@@ -806,6 +838,22 @@ pub struct ProcessSetup {
     /// The workpiece frame in the base frame: its x-y plane is the part surface of a helix, line or
     /// arc job.
     pub base_from_workpiece: crate::math::Pose,
+    /// Feed scheduling, when `target` or `target_file` asks for it.
+    pub schedule: Option<ScheduleRequest>,
+}
+
+/// The feed scheduling asked for by `[process]`, checked, in SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScheduleRequest {
+    /// What the removal should be.
+    pub target: crate::process::config::ScheduleTarget,
+    /// Feed bounds `[min, max]` [m/s]: `feed_mm_s`, by default a tenth of the feed to the feed of
+    /// law "feed".
+    pub feed_bounds: [Real; 2],
+    /// Smoothness weight [-] (`None`: the scheduler's default).
+    pub smoothness: Option<Real>,
+    /// Scheduling passes (`iterations`, default 1).
+    pub passes: usize,
 }
 
 /// The part of a mesh path and the job planned on it (what the report draws and the summary
@@ -1078,16 +1126,37 @@ impl Config {
                 }
             },
         };
-        let (timing, limit_timing) = match mesh_timing {
+        let process = self.process_setup(frame)?;
+        let (timing, limit_timing, schedule) = match mesh_timing {
             Some(t) if self.timing.law == "passes" => {
                 self.check_passes_timing()?;
-                (t, None)
+                (t, None, None)
             }
             _ if matches!(self.timing.law.as_str(), "time-optimal" | "feed") => {
-                let (t, report) = self.build_limit_timing(path.as_ref(), &robot, &nodes)?;
-                (t, Some(report))
+                let solve = self.build_limit_timing(path.as_ref(), &robot, &nodes)?;
+                match process
+                    .as_ref()
+                    .and_then(|p| p.schedule.as_ref().map(|r| (p, r)))
+                {
+                    None => (
+                        solve.solved.timing(),
+                        Some(solve.report(&self.timing.law)),
+                        None,
+                    ),
+                    Some((p, request)) => {
+                        let (timing, report, schedule) = self.build_schedule(
+                            path.as_ref(),
+                            mesh.as_ref(),
+                            &robot,
+                            p,
+                            request,
+                            &solve,
+                        )?;
+                        (timing, Some(report), Some(schedule))
+                    }
+                }
             }
-            _ => (self.build_timing(path.as_ref())?, None),
+            _ => (self.build_timing(path.as_ref())?, None, None),
         };
         let duration = timing.duration();
         let node_interval_ms = duration / (count - 1) as Real * 1e3;
@@ -1262,15 +1331,74 @@ impl Config {
             preset_robot,
             mesh,
             limit_timing,
-            process: self.process_setup(frame)?,
+            process,
+            schedule,
         })
+    }
+
+    /// Feed scheduling: the schedule on the planned path, then the same joint path timed again with
+    /// the scheduled feed as the TCP speed cap.
+    fn build_schedule(
+        &self,
+        path: &dyn BurnishPath,
+        mesh: Option<&MeshSetup>,
+        robot: &Robot,
+        process: &ProcessSetup,
+        request: &ScheduleRequest,
+        solve: &LimitSolve,
+    ) -> Result<(Timing, LimitTiming, super::schedule::FeedSchedule)> {
+        let surface = super::schedule::job_surface(
+            path,
+            mesh.map(|m| (&m.mesh, &m.base_from_workpiece)),
+            process,
+        )
+        .map_err(|e| e.within("feed scheduling ([process])"))?;
+        let spans = mesh.map(|m| m.path.spans());
+        let (mut schedule, _) = super::schedule::schedule(
+            path,
+            spans,
+            surface,
+            process,
+            request,
+            self.base_dir.as_deref(),
+        )
+        .map_err(|e| e.within("feed scheduling ([process])"))?;
+        let retimed = solve
+            .solved
+            .retimed(
+                robot,
+                &solve.limits,
+                solve.law,
+                &schedule.profile,
+                &solve.options,
+            )
+            .map_err(|e| {
+                e.within(format!(
+                    "timing the scheduled feed (law \"{}\")",
+                    self.timing.law
+                ))
+            })?;
+        schedule.summary.unscheduled_duration_s = solve.solved.solution.duration();
+        schedule.summary.scheduled_duration_s = retimed.solution.duration();
+        let retimed = LimitSolve {
+            solved: retimed,
+            limits: solve.limits,
+            law: solve.law,
+            options: solve.options,
+            source: solve.source.clone(),
+        };
+        Ok((
+            retimed.solved.timing(),
+            retimed.report(&self.timing.law),
+            schedule,
+        ))
     }
 
     /// The `[process]` section checked and in SI units, if present.
     ///
     /// # Errors
     /// [`Error::Config`] naming the `process.*` key of a missing, conflicting or out-of-domain
-    /// value; feed scheduling (`target`, `target_file`) is not part of the experiment yet.
+    /// value, and for scheduling keys without a target or a target without a limit-aware timing law.
     fn process_setup(&self, frame: crate::math::Pose) -> Result<Option<ProcessSetup>> {
         let Some(p) = &self.process else {
             return Ok(None);
@@ -1285,25 +1413,88 @@ impl Config {
         };
         let tool = p.tool_spec().tool().map_err(in_section)?;
         let resolution = p.resolution().map_err(in_section)?;
-        let unsupported = [
-            ("process.target", p.target.is_some()),
-            ("process.target_file", p.target_file.is_some()),
-            ("process.depth_um", p.depth_um.is_some()),
-            ("process.feed_mm_s", p.feed_mm_s.is_some()),
-            ("process.smoothness", p.smoothness.is_some()),
-            ("process.iterations", p.iterations.is_some()),
-        ];
-        if let Some((key, _)) = unsupported.iter().find(|(_, set)| *set) {
-            return Err(Error::config(
-                *key,
-                "feed scheduling is not part of `burnish plan` yet (use `burnish removal`); the \
-                 experiment evaluates the removal of each method's motion",
-            ));
-        }
+        let schedule = match p.schedule_target().map_err(in_section)? {
+            None => {
+                for (key, set) in [
+                    ("process.feed_mm_s", p.feed_mm_s.is_some()),
+                    ("process.smoothness", p.smoothness.is_some()),
+                    ("process.iterations", p.iterations.is_some()),
+                    ("process.depth_um", p.depth_um.is_some()),
+                ] {
+                    if set {
+                        return Err(Error::config(
+                            key,
+                            "is for feed scheduling: set target = \"uniform\" (with depth_um) or \
+                             target_file",
+                        ));
+                    }
+                }
+                None
+            }
+            Some(target) => {
+                if !matches!(self.timing.law.as_str(), "feed" | "time-optimal") {
+                    return Err(Error::config(
+                        "process.target",
+                        format!(
+                            "feed scheduling times the path within the robot's limits: set [timing] \
+                             law = \"feed\" (or \"time-optimal\" with process.feed_mm_s); law is {}",
+                            quote(&self.timing.law)
+                        ),
+                    ));
+                }
+                if matches!(target, crate::process::config::ScheduleTarget::File(_))
+                    && p.depth_um.is_some()
+                {
+                    return Err(Error::config(
+                        "process.depth_um",
+                        "is the uniform target's depth; a target_file gives its own map",
+                    ));
+                }
+                let default = match (self.timing.law.as_str(), self.timing.speed_mm_s) {
+                    ("feed", Some(v)) if v.is_finite() && v > 0.0 => [v * 1e-4, v * 1e-3],
+                    _ => {
+                        if p.feed_mm_s.is_none() {
+                            return Err(Error::config(
+                                "process.feed_mm_s",
+                                "law \"time-optimal\" has no feed to schedule around: give the \
+                                 feed bounds [min, max]",
+                            ));
+                        }
+                        [0.0, 0.0]
+                    }
+                };
+                let feed_bounds = p.feed_bounds(default).map_err(in_section)?;
+                if let Some(m) = p.smoothness
+                    && !(m.is_finite() && m >= 0.0)
+                {
+                    return Err(Error::config(
+                        "process.smoothness",
+                        format!("must be finite and non-negative, got {}", num(m)),
+                    ));
+                }
+                let passes = p.iterations.unwrap_or(1);
+                if !(1..=super::bounds::MAX_SCHEDULE_PASSES).contains(&passes) {
+                    return Err(Error::config(
+                        "process.iterations",
+                        format!(
+                            "must be 1 to {}, got {passes}",
+                            super::bounds::MAX_SCHEDULE_PASSES
+                        ),
+                    ));
+                }
+                Some(ScheduleRequest {
+                    target,
+                    feed_bounds,
+                    smoothness: p.smoothness,
+                    passes,
+                })
+            }
+        };
         Ok(Some(ProcessSetup {
             tool,
             resolution,
             base_from_workpiece: frame,
+            schedule,
         }))
     }
 
@@ -1498,7 +1689,7 @@ impl Config {
         path: &dyn BurnishPath,
         robot: &Robot,
         nodes: &NodeOptions,
-    ) -> Result<(Timing, LimitTiming)> {
+    ) -> Result<LimitSolve> {
         use crate::timing::topp::{self, Law, Limits, Options};
         let t = &self.timing;
         if t.duration_s.is_some() {
@@ -1584,21 +1775,13 @@ impl Config {
         };
         let solved = topp::time_cartesian(path, robot, nodes, &limits, law, &options)
             .map_err(|e| e.within(format!("timing (law \"{}\")", t.law)))?;
-        let s = &solved.solution;
-        let report = LimitTiming {
-            law: t.law.clone(),
-            feed_mm_s: match law {
-                Law::Feed { speed } => Some(speed * 1e3),
-                Law::TimeOptimal => None,
-            },
-            duration_s: s.duration(),
-            gridpoints: s.gridpoints,
-            slowdowns: s.slowdowns.clone(),
-            jerk_penalty: s.jerk_penalty(),
-            certificate: s.certificate.clone(),
-            limits_source: source.join("; "),
-        };
-        Ok((solved.timing(), report))
+        Ok(LimitSolve {
+            solved,
+            limits,
+            law,
+            options,
+            source: source.join("; "),
+        })
     }
 
     fn build_timing(&self, path: &dyn BurnishPath) -> Result<Timing> {

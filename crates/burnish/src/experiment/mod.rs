@@ -21,9 +21,10 @@ pub mod config;
 pub mod findings;
 mod methods;
 mod run;
+pub mod schedule;
 pub mod summary;
 
-pub use config::{Config, EnergyPlan, ProcessSetup, Setup};
+pub use config::{Config, EnergyPlan, ProcessSetup, ScheduleRequest, Setup};
 pub use methods::{
     BuiltMethod, DEFAULT_LIMIT_CHECK_PERIOD_S, DEFAULT_SAMPLE_PERIOD_S, MethodKind, MethodOptions,
     MethodResult, Setting, build_method, compare, measure,

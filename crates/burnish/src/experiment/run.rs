@@ -14,9 +14,7 @@ use crate::error::{Error, Result};
 use crate::kinematics::condition_number;
 use crate::math::Real;
 use crate::nodes::{NodeState, plan_nodes};
-use crate::process::{
-    EvaluateOptions, MethodRemoval, RemovalModel, RemovalSurface, SimOptions, evaluate,
-};
+use crate::process::{EvaluateOptions, MethodRemoval, RemovalSurface, evaluate};
 
 /// Path points of the report's workspace check.
 pub const WORKSPACE_PATH_POINTS: usize = 181;
@@ -268,42 +266,30 @@ fn method_removal(
 ) -> Result<Vec<MethodRemoval>> {
     let tool = &process.tool;
     let options = EvaluateOptions::default();
-    let surface = match &setup.mesh {
-        Some(m) => RemovalSurface::from_mesh(&m.mesh, &m.base_from_workpiece, process.resolution)?,
-        None => {
-            let inv = process.base_from_workpiece.inverse();
-            let gap = SimOptions::default().contact_gap;
-            let contacts: Vec<[Real; 3]> = methods
+    let surface = match (&setup.schedule, &setup.mesh) {
+        // The schedule's surface, so that each method is judged on the target's own points.
+        (Some(s), _) => s.surface.clone(),
+        (None, Some(m)) => {
+            RemovalSurface::from_mesh(&m.mesh, &m.base_from_workpiece, process.resolution)?
+        }
+        (None, None) => super::schedule::plane_around(
+            methods
                 .iter()
                 .flat_map(|m| m.samples.q.iter())
-                .map(|q| inv * nalgebra::Point3::from(setup.robot.forward(q).translation.vector))
-                .filter(|p| p.z <= gap)
-                .map(|p| [p.x, p.y, p.z])
-                .collect();
-            if contacts.is_empty() {
-                return Err(Error::invalid(
-                    "process",
-                    format!(
-                        "no sample comes within {} mm of the workpiece x-y plane, the part surface \
-                         of a {} path: place the path on it (z = 0 in the workpiece frame)",
-                        gap * 1e3,
-                        setup.path.describe()
-                    ),
-                ));
-            }
-            RemovalSurface::plane_covering(
-                &process.base_from_workpiece,
-                &contacts,
-                tool.support_radius(),
-                process.resolution,
-            )?
-        }
+                .map(|q| setup.robot.forward(q).translation.vector),
+            process,
+            setup.path.as_ref(),
+        )?,
     };
     methods
         .iter()
         .map(|m| {
-            evaluate(&setup.robot, &m.samples, &surface, tool, &options)
-                .map_err(|e| e.within(m.kind().name()))
+            let mut r = evaluate(&setup.robot, &m.samples, &surface, tool, &options)
+                .map_err(|e| e.within(m.kind().name()))?;
+            if let Some(s) = &setup.schedule {
+                r.summary.residual = Some(s.residual_of(r.depth.values()));
+            }
+            Ok(r)
         })
         .collect()
 }

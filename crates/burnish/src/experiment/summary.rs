@@ -6,7 +6,8 @@
 //! rate maxima, squared jerk, sawtooth, continuity, TCP deviation, limit violations and, where energy
 //! was computed, energy, peak power, torques and currents), `energy` (whether the energy model ran,
 //! and why not), `energy_comparison` and `energy_sensitivity` (when energy ran),
-//! `workspace` (when sampled), `compute_time_s`, `departures_from_paper`.
+//! `workspace` (when sampled), `timing` (limit-aware laws), `toolpath` (mesh paths), `schedule`
+//! (feed scheduling), `compute_time_s`, `departures_from_paper`.
 
 use serde::Serialize;
 use serde::ser::{SerializeMap, Serializer};
@@ -62,6 +63,11 @@ pub struct Summary {
     /// travel, and the smooth passes' fidelity to the mesh.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub toolpath: Option<crate::toolpath::ToolpathSummary>,
+    /// The feed schedule the timing follows (`[process] target` or `target_file`): the target, the
+    /// scheduler's residual before (best constant feed) and after, and the durations without and with
+    /// it. Each method's executed residual is `methods.<name>.removal.residual`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<super::schedule::ScheduleSummary>,
     /// Compute time of each stage [s].
     pub compute_time_s: StageTimes,
     /// Where Burnish departs from the paper (paper-notes.md).
@@ -472,6 +478,7 @@ impl Summary {
             duration_s: plan.setup.timing.duration(),
             timing: plan.setup.limit_timing.clone(),
             toolpath: plan.setup.mesh.as_ref().map(|m| m.job.summary(&m.mesh)),
+            schedule: plan.setup.schedule.as_ref().map(|s| s.summary.clone()),
             config: plan.config.clone(),
             nodes: node_summary,
             methods,

@@ -40,7 +40,8 @@ pub use plan::{
     SurfaceKind, evaluate, evaluate_tcp, schedule_on_path, tcp_trajectory,
 };
 pub use schedule::{
-    FeedProfile, ResidualSummary, Schedule, ScheduleOptions, Target, schedule_feed,
+    ExecutedResidual, FeedProfile, ResidualSummary, Schedule, ScheduleOptions, Target,
+    schedule_feed,
 };
 pub use simulate::{DepthField, DepthMap, SimOptions, simulate_plane, simulate_points};
 pub use surface::{PlaneGrid, PointSurface, TcpTrajectory};

@@ -360,6 +360,9 @@ pub struct RemovalSummary {
     /// The uniformity over the region.
     #[serde(flatten)]
     pub uniformity: UniformitySummary,
+    /// Against the feed schedule's target, when the experiment schedules the feed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub residual: Option<super::schedule::ExecutedResidual>,
 }
 
 /// The removal of the motion `samples` of `robot` on `surface` by `model`: FK of every sample, the
@@ -424,6 +427,7 @@ pub fn evaluate_tcp<M: RemovalModel + ?Sized>(
         contact_s,
         peak_um: peak * 1e6,
         uniformity: uniformity.summary(),
+        residual: None,
     };
     Ok(MethodRemoval {
         depth,

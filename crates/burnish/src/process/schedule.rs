@@ -91,6 +91,21 @@ pub struct FeedProfile {
     tau: Vec<Real>,
 }
 
+impl crate::timing::topp::SpeedCap for FeedProfile {
+    fn max_speed(&self, s: Real) -> Real {
+        self.at(s)
+    }
+
+    fn peak_speed(&self) -> Real {
+        // The dwell is linear between nodes, so the fastest feed is at a node.
+        1.0 / self.tau.iter().copied().fold(Real::INFINITY, Real::min)
+    }
+
+    fn kinks(&self) -> Vec<Real> {
+        self.s.clone()
+    }
+}
+
 impl FeedProfile {
     /// Arc length of each node [m].
     pub fn s(&self) -> &[Real] {
@@ -215,7 +230,8 @@ impl<D> Schedule<D> {
             target_rms_um: self.target_rms * 1e6,
             rms_before_um: self.rms_before * 1e6,
             rms_after_um: self.rms_after.iter().map(|r| r * 1e6).collect(),
-            ratio_to_target: if self.target_rms > 0.0 {
+            // A uniform target's RMS about its mean is rounding noise: no ratio.
+            ratio_to_target: if self.target_rms > 1e-9 * self.target_mean.abs() {
                 last / self.target_rms
             } else {
                 0.0
@@ -225,6 +241,58 @@ impl<D> Schedule<D> {
             iterations: self.iterations,
             feed_range_mm_s: [lo * 1e3, hi * 1e3],
             duration_s: self.t.last().copied().unwrap_or(0.0),
+        }
+    }
+}
+
+/// A removal against a target over a region: `methods.<name>.removal.residual` in `summary.json`
+/// (a method's executed removal against the experiment's schedule target).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ExecutedResidual {
+    /// RMS of `target - depth` about its mean [um] (what an error map is judged by).
+    pub rms_about_mean_um: Real,
+    /// RMS of `target + offset - depth` [um], the offset of an error map being the mean residual
+    /// (0 for a uniform target).
+    pub rms_um: Real,
+    /// `rms_about_mean / target_rms` [-] (0 for a uniform target).
+    pub ratio_to_target: Real,
+    /// Mean removal over the region [um].
+    pub mean_depth_um: Real,
+}
+
+impl ExecutedResidual {
+    /// The residual of `depth` against `target` (both per surface point [m]) over `region`; an error
+    /// map (`up_to_constant`) is judged about its mean, against its own RMS `target_rms` [m].
+    pub fn of(
+        depth: &[Real],
+        target: &[Real],
+        region: &[bool],
+        up_to_constant: bool,
+        target_rms: Real,
+    ) -> ExecutedResidual {
+        let inside = || {
+            depth
+                .iter()
+                .zip(target)
+                .zip(region)
+                .filter(|(_, m)| **m)
+                .map(|((d, t), _)| (*d, *t))
+        };
+        let n = inside().count().max(1) as Real;
+        let mean_r = inside().map(|(d, t)| t - d).sum::<Real>() / n;
+        let mean_d = inside().map(|(d, _)| d).sum::<Real>() / n;
+        let offset = if up_to_constant { mean_r } else { 0.0 };
+        let rms = |c: Real| (inside().map(|(d, t)| (t - d - c).powi(2)).sum::<Real>() / n).sqrt();
+        let rms_c = rms(mean_r);
+        ExecutedResidual {
+            rms_about_mean_um: rms_c * 1e6,
+            rms_um: rms(offset) * 1e6,
+            ratio_to_target: if up_to_constant && target_rms > 0.0 {
+                rms_c / target_rms
+            } else {
+                0.0
+            },
+            mean_depth_um: mean_d * 1e6,
         }
     }
 }
