@@ -103,8 +103,6 @@ def test_second_order_limits_hold_between_the_certificates_samples(bc):
     assert all(r <= 1 + 1e-9 for r in worst.values()), worst
 
 
-@pytest.mark.xfail(strict=True, reason="library defect: the jerk-limited timing exceeds qd_max by about "
-                   "1e-6 to 5e-6 (relative) between the 1 ms certificate samples; remove this mark when fixed")
 @pytest.mark.parametrize("bc", BC_TYPES)
 def test_jerk_limits_hold_between_the_certificates_samples(bc):
     _, _, out = solve(bc, True, sample_dt_s=0.0005)

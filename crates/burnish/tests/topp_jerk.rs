@@ -230,3 +230,58 @@ proptest::proptest! {
         proptest::prop_assert!(s.sdd == 0.0 && e.sdd.abs() < 1e-9 && e.sd.abs() < 1e-12);
     }
 }
+
+/// The waypoints of the Python package's TOPP tests: 9 nodes of a smooth 6-joint motion at
+/// s = 0.5 i, q = 0.4 sin(0.7 i + j).
+fn python_case(bc: EndCondition) -> CubicSplinePath {
+    let s: Vec<Real> = (0..9).map(|i| 0.5 * i as Real).collect();
+    let q: Vec<Joints> = (0..9)
+        .map(|i| Joints::from_fn(|j, _| 0.4 * (0.7 * i as Real + j as Real).sin()))
+        .collect();
+    CubicSplinePath::new(&s, &q, bc, bc).unwrap()
+}
+
+#[test]
+fn jerk_limits_hold_between_the_certificates_samples() {
+    // Sampled every 0.0371 ms from 0.013 ms (off the certificate's and the solver's own sample
+    // times), 27 times denser than the certificate: every limit holds there too (the velocity once
+    // bulged over qd_max by 5e-6 between the 1 ms samples).
+    let qd = Joints::from([1.0, 0.8, 1.0, 1.2, 1.0, 1.5]);
+    let qdd = Joints::from([5.0, 4.0, 5.0, 6.0, 5.0, 8.0]);
+    let qddd = qdd * 10.0;
+    let limits = Limits::new(qd).with_accel(qdd).with_jerk(qddd);
+    for bc in [
+        EndCondition::NotAKnot,
+        EndCondition::Clamped,
+        EndCondition::Natural,
+    ] {
+        let path = python_case(bc);
+        let options = Options {
+            gridpoints: Some(400),
+            ..Options::default()
+        };
+        let sol = time_optimal(&path, None, &limits, &options).unwrap();
+        assert!(sol.certificate.holds(), "{bc:?}: {:?}", sol.certificate);
+        let motion = ScaledPath {
+            path: &path,
+            scaling: sol.scaling.as_ref(),
+        };
+        let mut st = State::default();
+        let mut worst: [Real; 3] = [0.0; 3];
+        let mut t = 1.3e-5;
+        while t <= sol.duration() {
+            motion.state(t, &mut st);
+            for (w, (v, lim)) in worst
+                .iter_mut()
+                .zip([(st.qd, qd), (st.qdd, qdd), (st.qddd, qddd)])
+            {
+                *w = w.max(v.abs().component_div(&lim).max());
+            }
+            t += 3.71e-5;
+        }
+        println!("{bc:?}: {:.4} s, worst ratios {worst:?}", sol.duration());
+        for (w, what) in worst.iter().zip(["velocity", "acceleration", "jerk"]) {
+            assert!(*w <= 1.0 + 1e-9, "{bc:?}: {what} at {w} of its limit");
+        }
+    }
+}

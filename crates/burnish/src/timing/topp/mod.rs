@@ -65,6 +65,11 @@ const MAX_ROUNDS: usize = 40;
 const CHORD_CAP_RATIO: Real = 1.5;
 /// Interior points of a segment checked after each solve, as fractions of its length.
 pub(crate) const INTERIOR_FRACTIONS: [Real; 3] = [0.25, 0.5, 0.75];
+/// A jerk-limited solution is also checked at the certificate's period divided by this, before it is
+/// accepted (see `jerk_limited`).
+const FINE_CHECK_DIVISOR: Real = 40.0;
+/// The finer check takes at most this many samples.
+const FINE_CHECK_MAX_SAMPLES: Real = 4e6;
 /// The certificate refuses more samples than this (a period far too small for the duration).
 const MAX_CERTIFY_SAMPLES: Real = 5e7;
 /// Largest grid accepted [points]. Beyond about 1e5 points the segments are so short that the checks
@@ -839,6 +844,15 @@ fn jerk_limited(
         if raised == 0 && jerk::converged(previous, duration) {
             check_samples(&scaling, options.certify_period)?;
             breaches.clear();
+            // A jerk-limited profile riding a limit bends between grid points on a scale shorter
+            // than the certificate's period: where it bulges over the limit between two samples
+            // that only touch it, the samples would not see it. A check at a finer period first
+            // tightens those segments too.
+            let fine = (options.certify_period / FINE_CHECK_DIVISOR)
+                .max(scaling.duration() / FINE_CHECK_MAX_SAMPLES);
+            if fine < options.certify_period {
+                certify::certify(ev, limits, &scaling, fine, &mut breaches);
+            }
             let certificate =
                 certify::certify(ev, limits, &scaling, options.certify_period, &mut breaches);
             raised += raise_for_breaches(&mut margins, &mut breaches);
