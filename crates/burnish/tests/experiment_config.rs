@@ -204,3 +204,60 @@ fn the_feed_law_keeps_the_feed_outside_the_reported_slowdowns() {
     assert_eq!(summary["timing"]["law"], "feed");
     assert!(summary["timing"]["slowdowns"].as_array().unwrap().len() >= 3);
 }
+
+#[test]
+fn the_feed_law_times_the_example_panels_tool_path_and_rests_at_its_corners() {
+    // Issue 12 item 4 on a mesh tool path: law "feed" at 40 mm/s on the panel's boundary job. Its
+    // segments meet at corners (the passes, the approach and departure along the normal, the links),
+    // so the TCP comes to rest at each; elsewhere it keeps the feed unless a limit binds.
+    let mut config = Config::read(&example("panel.toml")).unwrap();
+    config.timing.law = "feed".into();
+    config.timing.speed_mm_s = Some(40.0);
+    config.interpolation.methods = vec!["cartesian".into()];
+    config.energy.enabled = false;
+    config.report.workspace_samples = 0;
+    let plan = run(config, &NoProgress).unwrap();
+    let lt = plan
+        .setup
+        .limit_timing
+        .as_ref()
+        .expect("a limit-aware timing");
+    assert_eq!(lt.law, "feed");
+    assert!(lt.certificate.holds(), "{:?}", lt.certificate);
+    assert!(plan.violating_methods().is_empty());
+    let timing = &plan.setup.timing;
+    let corners = plan.setup.path.corners();
+    assert!(corners.len() >= 8, "{corners:?}");
+    for &c in &corners {
+        let sd = timing.at(timing.time_at(c)).sd;
+        assert!(sd.abs() < 1e-9, "{sd} m/s at the corner s = {c}");
+        // Each stop is inside a reported slowdown zone.
+        assert!(
+            lt.slowdowns
+                .iter()
+                .any(|z| z.s_start - 1e-9 <= c && c <= z.s_end + 1e-9),
+            "no zone around the corner at {c}"
+        );
+    }
+    // Outside the zones the TCP runs at the feed, within 0.1 %.
+    let (mut t, mut at_feed) = (0.0, 0);
+    while t <= timing.duration() {
+        let pt = timing.at(t);
+        let inside = lt
+            .slowdowns
+            .iter()
+            .any(|z| z.s_start - 1e-9 <= pt.s && pt.s <= z.s_end + 1e-9);
+        // The TCP speed: s is the tool path's own parameter, arc length to within its fit.
+        let v = pt.sd * plan.setup.path.sample(pt.s).d1.fixed_rows::<3>(0).norm();
+        assert!(v <= 0.04 * (1.0 + 1e-9), "{v} m/s at s = {}", pt.s);
+        if !inside {
+            assert!((v / 0.04 - 1.0).abs() <= 1e-3, "{v} m/s at s = {}", pt.s);
+            at_feed += 1;
+        }
+        t += 1e-3;
+    }
+    assert!(
+        at_feed as f64 > 0.5 * timing.duration() / 1e-3,
+        "{at_feed} ms at the feed"
+    );
+}
