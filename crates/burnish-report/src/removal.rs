@@ -79,8 +79,8 @@ fn blocks(f: &GridField<'_>) -> (usize, usize, usize, Vec<f64>) {
 
 /// A field known at scattered points (a mesh's vertices), binned onto a grid in x-y for a top view:
 /// each cell holds the mean of the points in it (none: not drawn). The cell is 1.5 times the mean
-/// point spacing (from the points' bounding box and count), at least [`MAX_CELLS`] / 4 and at most
-/// [`MAX_CELLS`] cells along the longer side, so that nearly every cell inside the part holds a point.
+/// point spacing (from the points' bounding box and count), so that nearly every cell inside the part
+/// holds a point, and at most [`MAX_CELLS`] cells along the longer side.
 #[derive(Debug, Clone)]
 pub struct BinnedField {
     /// x of the first column's centre [mm].
@@ -118,8 +118,8 @@ impl BinnedField {
         }
         let (w, h) = ((hi[0] - lo[0]).max(1e-9), (hi[1] - lo[1]).max(1e-9));
         let side = w.max(h);
-        let spacing = (1.5 * (w * h / pts.len() as f64).sqrt())
-            .clamp(side / MAX_CELLS as f64, side / (MAX_CELLS / 4) as f64);
+        let spacing =
+            (1.5 * (w * h / pts.len() as f64).sqrt()).clamp(side / MAX_CELLS as f64, side);
         let (nx, ny) = (
             ((w / spacing).floor() as usize + 1).max(1),
             ((h / spacing).floor() as usize + 1).max(1),
@@ -258,9 +258,11 @@ mod tests {
             }
         }
         let b = BinnedField::new(&xy, &v).unwrap();
-        assert!((b.spacing_mm - 1.5).abs() < 1e-12, "{}", b.spacing_mm);
-        assert_eq!((b.nx, b.ny), (14, 7));
-        // Cell 0 holds x = 0 and 1; cell 1 holds x = 2 (1.5 <= x < 3).
+        // 1.5 x the mean spacing of 231 points over 20 x 10 mm.
+        let cell = 1.5 * (200.0f64 / 231.0).sqrt();
+        assert!((b.spacing_mm - cell).abs() < 1e-12, "{}", b.spacing_mm);
+        assert_eq!((b.nx, b.ny), (15, 8));
+        // Cell 0 holds x = 0 and 1; cell 1 holds x = 2 (1.40 <= x < 2.79).
         assert_eq!(b.values[0], 0.5);
         assert_eq!(b.values[1], 2.0);
         assert!(b.values.iter().all(|x| x.is_finite()));
