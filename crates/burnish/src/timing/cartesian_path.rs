@@ -13,6 +13,12 @@
 //! The node spacing is halved until `q` at every interval midpoint agrees with the exact IK to
 //! [`CARTESIAN_PATH_TOL`], so a timing of this joint path moves the TCP along the Cartesian path to
 //! that accuracy in joint space.
+//!
+//! Where the path has corners ([`Path::corners`]: a mesh tool path's segments meet at an angle),
+//! `q'` jumps and no single smooth table could converge: each smooth piece between corners gets a
+//! table of its own, the IK branch continuing from the end of the one before, and the corners are
+//! the joint path's [`JointPath::breakpoints`]. The timings of [`crate::timing::topp`] come to rest
+//! at each.
 
 use crate::error::{Error, Result};
 use crate::math::{Joints, Real};

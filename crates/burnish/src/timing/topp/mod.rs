@@ -490,7 +490,10 @@ impl CartesianTiming {
 /// The time-optimal or constant-feed timing of a Cartesian path for `robot`: the path solved into
 /// joint space ([`CartesianJointPath`], the first pose on the IK branch nearest
 /// `node_options.start_reference`), then [`time_optimal`] under `limits`, with a TCP speed cap at the
-/// feed for [`Law::Feed`] (replacing any cap in `limits`). On the built-in paths `s` is arc length, so
+/// feed for [`Law::Feed`] (replacing any cap in `limits`). A path with corners ([`Path::corners`])
+/// is timed piece by piece, at rest at every corner (turning one at speed would take an infinite
+/// joint acceleration), and the pieces joined: slowdowns and the certificate in the whole path's
+/// `s` and `t`. On the built-in paths `s` is arc length, so
 /// the slowdown zones are in metres of path and their speeds are TCP speeds [m/s].
 ///
 /// # Errors
