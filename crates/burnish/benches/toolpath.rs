@@ -105,21 +105,14 @@ fn bench(c: &mut Criterion) {
     // Free spin: 1e4 waypoints 1 mm apart on a line 400 mm in front of the robot, tool down. The
     // IRB120's ranges leave one solution per spin there; with every range opened to +-180 deg the
     // same arm has all eight, the case the issue sizes the DP for.
-    let text = Robot::irb120().to_toml_string();
-    let wide: String = text
-        .lines()
-        .map(|l| {
-            if l.starts_with("min_deg") {
-                "min_deg = -180.0".to_string()
-            } else if l.starts_with("max_deg") {
-                "max_deg = 180.0".to_string()
-            } else {
-                l.to_string()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
-    let wide = Robot::from_toml_str(&wide).unwrap();
+    let irb120 = Robot::irb120();
+    let wide = irb120
+        .with_limits(irb120.limits().map(|l| burnish::robot::JointLimit {
+            min: -std::f64::consts::PI,
+            max: std::f64::consts::PI,
+            ..l
+        }))
+        .unwrap();
     let down = nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
     let waypoints: Vec<Waypoint> = (0..10_000)
         .map(|k| {

@@ -364,6 +364,40 @@ fn unreachable_and_non_finite_poses_give_no_solution_and_a_reason() {
     }
 }
 
+#[test]
+fn other_limits_change_the_in_range_solutions_and_are_checked() {
+    let robot = Robot::irb120();
+    let q = Joints::from([0.3, 0.4, -0.2, 1.0, 0.7, -0.5]);
+    let pose = robot.forward(&q);
+    let all = robot.inverse(&pose);
+    // Joint 1 limited to [0, +165 deg]: the branches with joint 1 turned by pi leave.
+    let mut limits = *robot.limits();
+    limits[0].min = 0.0;
+    let narrow = robot.with_limits(limits).unwrap();
+    assert_eq!(narrow.limits()[0].min, 0.0);
+    assert_eq!(narrow.forward(&q), robot.forward(&q));
+    assert_eq!(narrow.flange_from_tool(), robot.flange_from_tool());
+    let kept = narrow.inverse(&pose);
+    assert!(
+        !kept.is_empty() && kept.len() < all.len(),
+        "{} of {}",
+        kept.len(),
+        all.len()
+    );
+    assert!(
+        kept.iter()
+            .all(|s| s[0] >= 0.0 && all.iter().any(|a| (a - s).amax() < 1e-12))
+    );
+    assert!(kept.iter().any(|s| (s - q).amax() < 1e-9));
+    // A bad limit is named with its joint.
+    limits[2].max_speed = f64::NAN;
+    let err = robot.with_limits(limits).unwrap_err().to_string();
+    assert!(
+        err.contains('3') && err.to_lowercase().contains("speed"),
+        "{err}"
+    );
+}
+
 /// Another robot of the same structure, as a standard-DH table (ARTE's IRB120 table, irb120.md
 /// section 1.1): it must give the same FK as the MDH preset and an IK derived from its own table.
 const IRB120_DH: &str = include_str!("../robots/irb120-dh.toml");

@@ -400,6 +400,21 @@ impl Robot {
     /// # Errors
     /// As [`Robot::new`].
     pub fn with_tool(&self, flange_from_tool: Pose) -> Result<Robot> {
+        self.reassembled(self.limits, flange_from_tool)
+    }
+
+    /// A copy of this robot with other joint limits (ranges, speeds and the optional rate and effort
+    /// limits; kinematics, tool, inertial and drive data kept), e.g. a preset's ranges narrowed to a
+    /// cell's safe zone. The IK solver is chosen again, as at load.
+    ///
+    /// # Errors
+    /// As [`Robot::new`]: [`Error::Config`] naming the joint and the value of the first invalid limit.
+    pub fn with_limits(&self, limits: [JointLimit; DOF]) -> Result<Robot> {
+        self.reassembled(limits, self.flange_from_tool)
+    }
+
+    /// This robot rebuilt with `limits` and `flange_from_tool`, the rest of its data kept.
+    fn reassembled(&self, limits: [JointLimit; DOF], flange_from_tool: Pose) -> Result<Robot> {
         Robot::assemble(
             self.name.clone(),
             self.convention,
@@ -407,7 +422,7 @@ impl Robot {
             self.chain.clone(),
             self.from_chain,
             self.canonical.clone(),
-            self.limits,
+            limits,
             flange_from_tool,
         )
         .map(|mut r| {

@@ -139,6 +139,14 @@ pub struct SpinWorkspace {
     /// Fast path: the base solutions' joints 1-5 of the current and previous stage.
     base_q: [[[Real; 6]; 8]; 2],
     base_n: [usize; 2],
+    /// Fast path: each stage's states laid out densely by spin sample and base solution (index
+    /// `j * 8 + b`, infinite cost where the base has no state), so that the transition loop runs
+    /// over a fixed eight lanes without branches.
+    dense_cost: [Vec<Real>; 2],
+    /// Fast path: joint 6 of the dense states [rad].
+    dense_q6: [Vec<Real>; 2],
+    /// Fast path: the state index of each dense slot.
+    dense_state: [Vec<u32>; 2],
 }
 
 /// Whether turning the TCP about its z axis by `psi` is turning joint 6 by `sign psi` (the tool axis
@@ -161,6 +169,16 @@ fn spin_is_joint6(robot: &Robot, wp: &Waypoint) -> Option<Real> {
     same.then_some(sign)
 }
 
+/// Which base solutions lie within the wrist margin of the singularity (`|sin q5| < wrist_min`):
+/// joint 5 does not turn with the spin, so once per waypoint rather than once per spin sample.
+fn near_wrist(base: &[Joints], wrist_min: Real) -> [bool; 8] {
+    let mut out = [false; 8];
+    for (o, q) in out.iter_mut().zip(base) {
+        *o = q[4].sin().abs() < wrist_min;
+    }
+    out
+}
+
 /// The feasible solutions of waypoint `wp` at spin sample `j` (at most 8, wrist singularity
 /// excluded), with the base solution each comes from on the fast path; shared by the search and the
 /// reconstruction so both see the same order.
@@ -170,7 +188,7 @@ fn solutions(
     wp: &Waypoint,
     j: usize,
     step: Real,
-    fast: Option<(Real, &[Joints])>,
+    fast: Option<(Real, &[Joints], &[bool; 8])>,
     wrist_min: Real,
     out: &mut [[Real; 6]],
     from: &mut [u8],
@@ -178,10 +196,10 @@ fn solutions(
     let mut c = 0;
     let mut singular = false;
     match fast {
-        Some((sign, base)) => {
+        Some((sign, base, near_wrist)) => {
             let lim = &robot.limits()[5];
             for (b, q) in base.iter().enumerate() {
-                if q[4].sin().abs() < wrist_min {
+                if near_wrist[b] {
                     singular = true;
                     continue;
                 }
@@ -281,6 +299,12 @@ fn plan_spin_impl(
     for b in 0..2 {
         ws.base_of[b].clear();
         ws.base_of[b].resize(states, 0);
+        ws.dense_cost[b].clear();
+        ws.dense_cost[b].resize(states, Real::INFINITY);
+        ws.dense_q6[b].clear();
+        ws.dense_q6[b].resize(states, 0.0);
+        ws.dense_state[b].clear();
+        ws.dense_state[b].resize(states, u32::MAX);
     }
     ws.back.clear();
     ws.back
@@ -304,16 +328,18 @@ fn plan_spin_impl(
                 wp.pose.rotation * UnitQuaternion::from_axis_angle(&Vec3::z_axis(), wp.offset);
             robot.inverse(&Pose::from_parts(wp.pose.translation, rot))
         });
+        let mut wrist = [false; 8];
         if let Some(b) = &base_sols {
             ws.base_n[cur] = b.len();
             for (i, q) in b.iter().enumerate() {
                 ws.base_q[cur][i] = (*q).into();
             }
             why = b.why_none();
+            wrist = near_wrist(b, wrist_min);
         }
         for j in 0..ns {
             let f = match (fast, &base_sols) {
-                (Some(sign), Some(b)) => Some((sign, &b[..])),
+                (Some(sign), Some(b)) => Some((sign, &b[..], &wrist)),
                 _ => None,
             };
             let (c, w, sing) = solutions(
@@ -349,6 +375,9 @@ fn plan_spin_impl(
             });
             ws.cost[cur].iter_mut().for_each(|c| *c = Real::INFINITY);
             ws.count[cur].iter_mut().for_each(|c| *c = 0);
+            ws.dense_cost[cur]
+                .iter_mut()
+                .for_each(|c| *c = Real::INFINITY);
             stage_best.push(None);
             fresh = true;
             continue;
@@ -376,7 +405,7 @@ fn plan_spin_impl(
         let dt = wp.dt.max(0.0);
         let lim: [Real; 6] = std::array::from_fn(|m| options.max_step.min(vmax[m] * dt));
         // Fast path: the cost of joints 1-5 between base solutions (infinite where a joint steps
-        // too far), once per stage.
+        // too far), once per stage; `pair_cost[bp * 8 + b]` from previous base `bp` to base `b`.
         let mut pair_cost = [Real::INFINITY; 64];
         if fast.is_some() && !free {
             for b in 0..ws.base_n[cur] {
@@ -393,11 +422,67 @@ fn plan_spin_impl(
                         ok &= dq.abs() <= lim[m];
                         d += options.weights[m] * dq.abs();
                     }
-                    pair_cost[b * per + bp] = if ok { d } else { Real::INFINITY };
+                    pair_cost[bp * per + b] = if ok { d } else { Real::INFINITY };
                 }
             }
         }
         for j in 0..ns {
+            if fast.is_some() && !free {
+                // Joints 1-5 do not depend on the spin (pair_cost), joint 6 does. A column of
+                // eight current states (one per base solution, dense) is relaxed at once against
+                // each previous state: the eight lanes are independent, so the loop runs without
+                // branches or a chain through one running minimum. Each current state still
+                // sees its candidates in the order of the general search (spin column, then
+                // base), and sums `cp + (pc + w6 |dq6|)` in the same order, so the optimum and
+                // its ties are the same.
+                let mut q6 = [0.0; 8];
+                for i in 0..n_cur[j] as usize {
+                    let s = j * per + i;
+                    q6[ws.base_of[cur][s] as usize] = q_cur[s][5];
+                }
+                let (dc, dq6) = (&ws.dense_cost[prev], &ws.dense_q6[prev]);
+                let (w6, lim6) = (options.weights[5], lim[5]);
+                let mut best = [Real::INFINITY; 8];
+                let mut at = [usize::MAX; 8];
+                for dj in 0..=2 * window {
+                    let o = ((j + ns + dj - window) % ns) * per;
+                    for bp in 0..per {
+                        let cp = dc[o + bp];
+                        if cp == Real::INFINITY {
+                            continue;
+                        }
+                        let qp = dq6[o + bp];
+                        let row = &pair_cost[bp * per..(bp + 1) * per];
+                        for b in 0..8 {
+                            let mut dq = q6[b] - qp;
+                            if multi[5] {
+                                dq -= std::f64::consts::TAU
+                                    * round_fast(dq * (0.5 / std::f64::consts::PI));
+                            }
+                            let a = dq.abs();
+                            let c = cp + (row[b] + w6 * a);
+                            let take = a <= lim6 && c < best[b];
+                            best[b] = if take { c } else { best[b] };
+                            at[b] = if take { o + bp } else { at[b] };
+                        }
+                    }
+                }
+                for i in 0..n_cur[j] as usize {
+                    let s = j * per + i;
+                    let b = ws.base_of[cur][s] as usize;
+                    c_cur[s] = best[b];
+                    back[s] = if at[b] == usize::MAX {
+                        u32::MAX
+                    } else {
+                        ws.dense_state[prev][at[b]]
+                    };
+                    reached |= best[b].is_finite();
+                }
+                for i in n_cur[j] as usize..per {
+                    c_cur[j * per + i] = Real::INFINITY;
+                }
+                continue;
+            }
             for i in 0..n_cur[j] as usize {
                 let s = j * per + i;
                 let q = &q_cur[s];
@@ -423,33 +508,6 @@ fn plan_spin_impl(
                             }
                             if c_prev[ps] + d < best {
                                 best = c_prev[ps] + d;
-                                arg = ps as u32;
-                            }
-                        }
-                    }
-                } else if fast.is_some() {
-                    // Joints 1-5 do not depend on the spin: their cost per pair of base
-                    // solutions is computed once per stage (pair_cost), joint 6 per state.
-                    let b = ws.base_of[cur][s] as usize;
-                    for dj in 0..=2 * window {
-                        let jp = (j + ns + dj - window) % ns;
-                        for ip in 0..n_prev[jp] as usize {
-                            let ps = jp * per + ip;
-                            let cp = c_prev[ps];
-                            let bp = ws.base_of[prev][ps] as usize;
-                            let pc = pair_cost[b * per + bp];
-                            if !(cp + pc < best) {
-                                continue;
-                            }
-                            let mut dq = q[5] - q_prev[ps][5];
-                            if multi[5] {
-                                dq -= std::f64::consts::TAU
-                                    * round_fast(dq * (0.5 / std::f64::consts::PI));
-                            }
-                            let a = dq.abs();
-                            let d = pc + options.weights[5] * a;
-                            if a <= lim[5] && cp + d < best {
-                                best = cp + d;
                                 arg = ps as u32;
                             }
                         }
@@ -504,6 +562,24 @@ fn plan_spin_impl(
                 }
             }
         }
+        if fast.is_some() {
+            // This stage in the dense layout, for the next one to read.
+            let (dc, dq6, ds) = (
+                &mut ws.dense_cost[cur],
+                &mut ws.dense_q6[cur],
+                &mut ws.dense_state[cur],
+            );
+            dc.iter_mut().for_each(|c| *c = Real::INFINITY);
+            for j in 0..ns {
+                for i in 0..ws.count[cur][j] as usize {
+                    let s = j * per + i;
+                    let d = j * per + ws.base_of[cur][s] as usize;
+                    dc[d] = c_cur[s];
+                    dq6[d] = ws.q[cur][s][5];
+                    ds[d] = s as u32;
+                }
+            }
+        }
         stage_best.push(
             (0..states)
                 .filter(|&s| c_cur[s].is_finite())
@@ -545,8 +621,11 @@ fn plan_spin_impl(
                 wp.pose.rotation * UnitQuaternion::from_axis_angle(&Vec3::z_axis(), wp.offset);
             robot.inverse(&Pose::from_parts(wp.pose.translation, rot))
         });
+        let wrist = base_sols
+            .as_ref()
+            .map_or([false; 8], |b| near_wrist(b, wrist_min));
         let f = match (fast, &base_sols) {
-            (Some(sign), Some(b)) => Some((sign, &b[..])),
+            (Some(sign), Some(b)) => Some((sign, &b[..], &wrist)),
             _ => None,
         };
         let mut found = [[0.0; 6]; 8];
@@ -758,8 +837,38 @@ pub fn check_smoothed(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::robot::JointLimit;
 
     /// Waypoints on an arc in front of the IRB120, tool down, the travel turning.
+    /// The joint-6 shortcut and the general search on [`arc`]: both feasible throughout and equally
+    /// cheap.
+    fn both_searches(robot: &Robot) -> (SpinPlan, SpinPlan, SpinOptions) {
+        let wps = arc();
+        assert!(spin_is_joint6(robot, &wps[0]).is_some());
+        let o = SpinOptions::default();
+        let a = plan_spin_impl(robot, &wps, &o, &mut SpinWorkspace::default(), true).unwrap();
+        let b = plan_spin_impl(robot, &wps, &o, &mut SpinWorkspace::default(), false).unwrap();
+        assert!(a.infeasible.is_empty() && b.infeasible.is_empty());
+        assert!(
+            (a.cost - b.cost).abs() < 1e-9 * (1.0 + b.cost),
+            "{} vs {}",
+            a.cost,
+            b.cost
+        );
+        (a, b, o)
+    }
+
+    /// The IRB120 with every range opened to +-180 deg.
+    fn wide_irb120() -> Robot {
+        let r = Robot::irb120();
+        let limits = r.limits().map(|l| JointLimit {
+            min: -std::f64::consts::PI,
+            max: std::f64::consts::PI,
+            ..l
+        });
+        r.with_limits(limits).unwrap()
+    }
+
     fn arc() -> Vec<Waypoint> {
         let down = UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
         (0..120)
@@ -782,20 +891,31 @@ mod tests {
     }
 
     #[test]
+    fn the_joint6_shortcut_agrees_with_the_general_search_on_eight_branches() {
+        // Every range opened to +-180 deg: all eight IK branches exist at every spin sample, the
+        // case the dense eight-lane relaxation of the shortcut is written for.
+        let robot = wide_irb120();
+        let (a, b, o) = both_searches(&robot);
+        assert!(a.states > 4 * 72 * a.q.len(), "{} states", a.states);
+        assert_eq!(a.states, b.states);
+        // Branches can tie exactly here (the ranges are symmetric about joint 1's +-180 deg), so
+        // the two searches may pick different arms; each plan must still cost what it reports and
+        // keep every joint step within `max_step`.
+        for p in [&a, &b] {
+            let mut total = 0.0;
+            for k in 1..p.q.len() {
+                let d = p.q[k] - p.q[k - 1];
+                assert!(d.amax() <= o.max_step + 1e-12, "step {} at {k}", d.amax());
+                total += (0..6).map(|m| o.weights[m] * d[m].abs()).sum::<Real>();
+            }
+            assert!((total - p.cost).abs() < 1e-9 * (1.0 + p.cost));
+        }
+    }
+
+    #[test]
     fn the_joint6_shortcut_finds_the_same_optimum_as_the_general_search() {
         let robot = Robot::irb120();
-        let wps = arc();
-        assert!(spin_is_joint6(&robot, &wps[0]).is_some());
-        let o = SpinOptions::default();
-        let a = plan_spin_impl(&robot, &wps, &o, &mut SpinWorkspace::default(), true).unwrap();
-        let b = plan_spin_impl(&robot, &wps, &o, &mut SpinWorkspace::default(), false).unwrap();
-        assert!(a.infeasible.is_empty() && b.infeasible.is_empty());
-        assert!(
-            (a.cost - b.cost).abs() < 1e-9 * (1.0 + b.cost),
-            "{} vs {}",
-            a.cost,
-            b.cost
-        );
+        let (a, b, _) = both_searches(&robot);
         // The same arm states; a constant spin only offsets joint 6, so every constant spin ties and
         // the two searches may break the tie differently.
         for (qa, qb) in a.q.iter().zip(&b.q) {
