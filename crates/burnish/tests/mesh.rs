@@ -319,6 +319,29 @@ fn bad_files_give_one_line_errors_naming_the_file_and_the_place() {
         Mesh::from_bytes("n.stl", MeshFormat::Stl, nan.as_bytes(), &o).unwrap_err(),
         "n.stl: triangle 0: ",
     );
+    // Binary STL: the reader indexes corners as it reads them, and names the triangle and corner.
+    let mut bin = vec![0u8; 80];
+    bin.extend(2u32.to_le_bytes());
+    for corners in [
+        [[0.0f32, 0.0, 0.0], [10.0, 0.0, 0.0], [0.0, 10.0, 0.0]],
+        [
+            [10.0, 0.0, 0.0],
+            [10.0, 10.0, f32::INFINITY],
+            [0.0, 10.0, 0.0],
+        ],
+    ] {
+        bin.extend([0u8; 12]);
+        for c in corners {
+            for x in c {
+                bin.extend(x.to_le_bytes());
+            }
+        }
+        bin.extend([0u8; 2]);
+    }
+    check(
+        Mesh::from_bytes("b.stl", MeshFormat::Stl, &bin, &o).unwrap_err(),
+        "b.stl: triangle 1, corner 2: coordinates are not finite: [10.0, 10.0, inf]",
+    );
     let nan = "v 0 0 0\nv 10 0 0\nv 0 nan 0\nf 1 2 3\n";
     check(
         Mesh::from_bytes("n.obj", MeshFormat::Obj, nan.as_bytes(), &o).unwrap_err(),

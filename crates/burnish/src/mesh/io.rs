@@ -5,6 +5,7 @@ use std::io::Cursor;
 
 use crate::error::{Error, Result};
 use crate::math::Real;
+use crate::mesh::topology::VertexMerger;
 
 /// The file formats Burnish reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -30,11 +31,14 @@ impl MeshFormat {
     }
 }
 
-/// Vertices in file units and triangles, as parsed (vertices not yet merged).
+/// Vertices in file units and triangles, as parsed.
 #[derive(Debug, Default)]
 pub(crate) struct RawMesh {
     pub vertices: Vec<[Real; 3]>,
     pub triangles: Vec<[u32; 3]>,
+    /// The reader has already merged bitwise-equal vertices (STL, whose triangles carry their
+    /// corners), so they need not be merged again.
+    pub merged: bool,
 }
 
 /// Binary STL: 80-byte header, u32 count, 50 bytes per triangle.
@@ -84,21 +88,32 @@ fn stl(name: &str, bytes: &[u8]) -> Result<RawMesh> {
         .map_err(|e| Error::mesh(name, "header", e.to_string()))?;
     // The count is checked against the file size above, so the reservation is bounded by the input.
     let n = expected.unwrap_or(0);
-    let mut raw = RawMesh {
-        vertices: Vec::with_capacity(3 * n),
-        triangles: Vec::with_capacity(n),
-    };
+    // STL repeats every shared corner (about six times on a closed mesh): index the corners as they
+    // are read, instead of storing all of them and merging afterwards.
+    let mut merger = VertexMerger::with_capacity(3 * n);
+    let mut triangles = Vec::with_capacity(n);
     for (i, t) in reader.enumerate() {
         let t =
             t.map_err(|e| Error::mesh(name, format!("triangle {i}"), one_line(&e.to_string())))?;
-        let base = raw.vertices.len() as u32;
-        for v in t.vertices {
-            raw.vertices
-                .push([v[0] as Real, v[1] as Real, v[2] as Real]);
+        let mut tri = [0u32; 3];
+        for (k, v) in t.vertices.iter().enumerate() {
+            let v = [v[0] as Real, v[1] as Real, v[2] as Real];
+            if !v.iter().all(|x| x.is_finite()) {
+                return Err(Error::mesh(
+                    name,
+                    format!("triangle {i}, corner {}", k + 1),
+                    format!("coordinates are not finite: {v:?}"),
+                ));
+            }
+            tri[k] = merger.insert(&v);
         }
-        raw.triangles.push([base, base + 1, base + 2]);
+        triangles.push(tri);
     }
-    Ok(raw)
+    Ok(RawMesh {
+        vertices: merger.finish(),
+        triangles,
+        merged: true,
+    })
 }
 
 /// A file starting with `solid` is ASCII unless it is a binary STL whose header happens to start so:

@@ -196,6 +196,7 @@ impl Mesh {
         let raw = io::RawMesh {
             vertices: vertices.to_vec(),
             triangles: triangles.to_vec(),
+            merged: false,
         };
         Mesh::from_raw(name, raw, options)
     }
@@ -204,6 +205,7 @@ impl Mesh {
         let io::RawMesh {
             vertices,
             mut triangles,
+            merged,
         } = raw;
         if triangles.is_empty() {
             return Err(Error::mesh(name, "faces", "the mesh has no triangles"));
@@ -228,12 +230,19 @@ impl Mesh {
                 ));
             }
         }
-        let (vertices, remap) = topology::merge_vertices(&vertices);
-        for t in &mut triangles {
-            for k in t.iter_mut() {
-                *k = remap[*k as usize];
+        let vertices = if merged {
+            vertices
+        } else {
+            let (vertices, remap) = topology::merge_vertices(&vertices);
+            for t in &mut triangles {
+                for k in t.iter_mut() {
+                    *k = remap[*k as usize];
+                }
             }
-            if options.flip {
+            vertices
+        };
+        if options.flip {
+            for t in &mut triangles {
                 t.swap(1, 2);
             }
         }
@@ -272,23 +281,42 @@ impl Mesh {
         let mut face_normals = Vec::with_capacity(triangles.len());
         let mut vertex_normals = vec![Vec3::zeros(); vertices.len()];
         let mut degenerate = 0;
-        for t in &triangles {
-            let [a, b, c] = t.map(|k| vertices[k as usize]);
-            let cross = (b - a).cross(&(c - a));
-            let twice_area = cross.norm();
-            if !(0.5 * twice_area > min_area) {
-                degenerate += 1;
-                face_normals.push(Vec3::zeros());
-                continue;
+        // Angle-weighted vertex normals (Thürmer and Wüthrich 1998): each face counts with its
+        // corner angle, so the result does not depend on how a flat region is triangulated. The
+        // corner angles are `atan2(|u x v|, u . v)`, and `|u x v|` is twice the triangle's area at
+        // every corner; they are taken a block at a time so that `atan2_slice` runs vectorised.
+        const BLOCK: usize = 256;
+        let mut ys = [0.0; 3 * BLOCK];
+        let mut xs = [0.0; 3 * BLOCK];
+        let mut angles = [0.0; 3 * BLOCK];
+        for chunk in triangles.chunks(BLOCK) {
+            let first = face_normals.len();
+            for (j, t) in chunk.iter().enumerate() {
+                let [a, b, c] = t.map(|k| vertices[k as usize]);
+                let (ab, bc, ca) = (b - a, c - b, a - c);
+                let cross = ab.cross(&(c - a));
+                let twice_area = cross.norm();
+                if !(0.5 * twice_area > min_area) {
+                    degenerate += 1;
+                    face_normals.push(Vec3::zeros());
+                } else {
+                    face_normals.push(cross / twice_area);
+                }
+                ys[3 * j..3 * j + 3].fill(twice_area);
+                xs[3 * j] = -ab.dot(&ca);
+                xs[3 * j + 1] = -bc.dot(&ab);
+                xs[3 * j + 2] = -ca.dot(&bc);
             }
-            let nf = cross / twice_area;
-            face_normals.push(nf);
-            // Angle-weighted vertex normals (Thürmer and Wüthrich 1998): each face counts with its
-            // corner angle, so the result does not depend on how a flat region is triangulated.
-            for (k, (p, q, r)) in [(a, b, c), (b, c, a), (c, a, b)].into_iter().enumerate() {
-                let (u, v) = (q - p, r - p);
-                let angle = crate::math::atan2(u.cross(&v).norm(), u.dot(&v));
-                vertex_normals[t[k] as usize] += nf * angle;
+            let m = 3 * chunk.len();
+            crate::math::atan2_slice(&ys[..m], &xs[..m], &mut angles[..m]);
+            for (j, t) in chunk.iter().enumerate() {
+                let nf = face_normals[first + j];
+                if nf == Vec3::zeros() {
+                    continue;
+                }
+                for k in 0..3 {
+                    vertex_normals[t[k] as usize] += nf * angles[3 * j + k];
+                }
             }
         }
         for nv in &mut vertex_normals {

@@ -31,63 +31,99 @@ pub struct Defects {
 }
 
 /// Merges vertices with bitwise-equal coordinates (`-0.0` taken as `0.0`); returns the distinct
-/// vertices in first-seen order and the old-to-new index map. Open addressing on the bit patterns:
-/// a binary STL of 1e6 triangles has 3e6 corners, and a general-purpose map would dominate the load.
+/// vertices in first-seen order and the old-to-new index map (see [`VertexMerger`]).
 pub(crate) fn merge_vertices(vertices: &[[Real; 3]]) -> (Vec<[Real; 3]>, Vec<u32>) {
-    let n = vertices.len();
-    // Most meshes share each vertex among about six triangles: size the table for a sixth of the
-    // corners and grow it at half load, so that it stays small enough for the caches.
-    let mut cap = (n / 3).next_power_of_two().max(1024);
-    // A slot holds the vertex index (low half) and 32 bits of its hash (high half), so probing past
-    // other vertices does not read them.
-    let mut slots = vec![u64::MAX; cap];
-    let mut unique: Vec<[Real; 3]> = Vec::with_capacity(n / 5 + 16);
-    let mut remap = Vec::with_capacity(n);
-    let bits = |v: &[Real; 3]| v.map(|x| (x + 0.0).to_bits());
-    // Coordinates read from f32 files have 29 zero low bits: mix every input bit into the low bits
-    // the table uses (multiply-xorshift rounds as in MurmurHash3's finaliser).
-    let hash = |b: &[u64; 3]| {
+    let mut merger = VertexMerger::with_capacity(vertices.len());
+    let remap = vertices.iter().map(|v| merger.insert(v)).collect();
+    (merger.finish(), remap)
+}
+
+/// Merges vertices with bitwise-equal coordinates as they arrive (`-0.0` taken as `0.0`), so that a
+/// reader can index triangle corners without first storing every corner. Open addressing on the
+/// bit patterns: a binary STL of 1e6 triangles has 3e6 corners, and a general-purpose map would
+/// dominate the load.
+pub(crate) struct VertexMerger {
+    /// A slot holds the vertex index (low half) and 32 bits of its hash (high half), so probing
+    /// past other vertices does not read them; `u64::MAX` is empty.
+    slots: Vec<u64>,
+    unique: Vec<[Real; 3]>,
+}
+
+impl VertexMerger {
+    /// A merger sized for about `corners` insertions.
+    pub(crate) fn with_capacity(corners: usize) -> VertexMerger {
+        // Most meshes share each vertex among about six triangles: size the table for a sixth of
+        // the corners and grow it at half load, so that it stays small enough for the caches.
+        let cap = (corners / 3).next_power_of_two().max(1024);
+        VertexMerger {
+            slots: vec![u64::MAX; cap],
+            unique: Vec::with_capacity(corners / 5 + 16),
+        }
+    }
+
+    #[inline(always)]
+    fn bits(v: &[Real; 3]) -> [u64; 3] {
+        v.map(|x| (x + 0.0).to_bits())
+    }
+
+    /// Coordinates read from f32 files have 29 zero low bits: mix every input bit into the low bits
+    /// the table uses (multiply-xorshift rounds as in MurmurHash3's finaliser).
+    #[inline(always)]
+    fn hash(b: &[u64; 3]) -> u64 {
         let mut h = (b[0] ^ b[1].rotate_left(21)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
         h = (h ^ b[2].rotate_left(42) ^ (h >> 31)).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
         h ^= h >> 32;
         h = h.wrapping_mul(0xFF51_AFD7_ED55_8CCD);
         h ^ (h >> 29)
-    };
-    for v in vertices {
-        let b = bits(v);
-        let h = hash(&b);
+    }
+
+    /// The index of `v` among the distinct vertices, a new one if it has not been seen.
+    #[inline]
+    pub(crate) fn insert(&mut self, v: &[Real; 3]) -> u32 {
+        let b = Self::bits(v);
+        let h = Self::hash(&b);
         let tag = h >> 32;
-        let mut i = (h as usize) & (cap - 1);
-        loop {
-            let slot = slots[i];
+        let mask = self.slots.len() - 1;
+        let mut i = (h as usize) & mask;
+        let index = loop {
+            let slot = self.slots[i];
             if slot == u64::MAX {
-                slots[i] = (tag << 32) | unique.len() as u64;
-                remap.push(unique.len() as u32);
-                unique.push([v[0] + 0.0, v[1] + 0.0, v[2] + 0.0]);
-                break;
+                let k = self.unique.len();
+                self.slots[i] = (tag << 32) | k as u64;
+                self.unique.push([v[0] + 0.0, v[1] + 0.0, v[2] + 0.0]);
+                break k as u32;
             }
             let s = slot as u32;
-            if slot >> 32 == tag && bits(&unique[s as usize]) == b {
-                remap.push(s);
-                break;
+            if slot >> 32 == tag && Self::bits(&self.unique[s as usize]) == b {
+                return s;
             }
-            i = (i + 1) & (cap - 1);
+            i = (i + 1) & mask;
+        };
+        if 2 * self.unique.len() > self.slots.len() {
+            self.grow();
         }
-        if 2 * unique.len() > cap {
-            cap *= 2;
-            slots.clear();
-            slots.resize(cap, u64::MAX);
-            for (k, u) in unique.iter().enumerate() {
-                let h = hash(&bits(u));
-                let mut i = (h as usize) & (cap - 1);
-                while slots[i] != u64::MAX {
-                    i = (i + 1) & (cap - 1);
-                }
-                slots[i] = ((h >> 32) << 32) | k as u64;
+        index
+    }
+
+    /// Doubles the table and re-inserts every distinct vertex.
+    fn grow(&mut self) {
+        let cap = 2 * self.slots.len();
+        self.slots.clear();
+        self.slots.resize(cap, u64::MAX);
+        for (k, u) in self.unique.iter().enumerate() {
+            let h = Self::hash(&Self::bits(u));
+            let mut i = (h as usize) & (cap - 1);
+            while self.slots[i] != u64::MAX {
+                i = (i + 1) & (cap - 1);
             }
+            self.slots[i] = ((h >> 32) << 32) | k as u64;
         }
     }
-    (unique, remap)
+
+    /// The distinct vertices in first-seen order.
+    pub(crate) fn finish(self) -> Vec<[Real; 3]> {
+        self.unique
+    }
 }
 
 /// The defect report: an edge census by sorting the half-edges on their undirected key.
