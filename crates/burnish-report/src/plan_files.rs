@@ -558,29 +558,15 @@ fn removal_figures(r: &Plan) -> Vec<NamedFigure> {
         let (Some(sched), Some(res)) = (&r.setup.schedule, &rm.summary.residual) else {
             continue;
         };
-        let depth = rm.depth.values();
-        let inside = || {
-            sched
-                .target
-                .iter()
-                .zip(depth)
-                .zip(&sched.region)
-                .filter(|(_, m)| **m)
-                .map(|((t, d), _)| t - d)
-        };
-        let n = inside().count().max(1) as f64;
-        let offset = if sched.up_to_constant {
-            -inside().sum::<f64>() / n
-        } else {
-            0.0
-        };
-        let residual: Vec<f64> = sched
-            .target
-            .iter()
-            .zip(depth)
-            .zip(&sched.region)
-            .map(|((t, d), &m)| if m { (t + offset - d) * 1e6 } else { f64::NAN })
-            .collect();
+        let residual: Vec<f64> = burnish::process::ExecutedResidual::field(
+            rm.depth.values(),
+            &sched.target,
+            &sched.region,
+            sched.up_to_constant,
+        )
+        .into_iter()
+        .map(|r| r * 1e6)
+        .collect();
         if let Some(svg) = heat(
             &format!("{}: residual to the target", m.kind().label()),
             "target + offset - depth [um]",

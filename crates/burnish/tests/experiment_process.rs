@@ -9,6 +9,12 @@ use burnish::{Pose, Real};
 
 /// A 40 mm line on the workpiece x-y plane with the tool pointing into it; `process` is appended.
 fn line_config(process: &str) -> String {
+    line_job("law = \"tcp-speed\"\nspeed_mm_s = 20.0", 21, process)
+}
+
+/// A 40 mm line in front of the IRB120, tool down, with `timing` keys, `nodes` nodes and a
+/// `process` section.
+fn line_job(timing: &str, nodes: usize, process: &str) -> String {
     format!(
         r#"
         [path]
@@ -21,10 +27,9 @@ fn line_config(process: &str) -> String {
         mode = "fixed"
         rpy_deg = [180.0, 0.0, 0.0]
         [timing]
-        law = "tcp-speed"
-        speed_mm_s = 20.0
+        {timing}
         [nodes]
-        count = 21
+        count = {nodes}
         [report]
         workspace_samples = 0
         {process}
@@ -300,31 +305,7 @@ mod feed_schedule {
 
     /// A 40 mm line on the workpiece plane, tool down, law "feed".
     fn line_config(timing: &str, process: &str) -> String {
-        format!(
-            r#"
-            [path]
-            type = "line"
-            start_mm = [-20.0, 0.0, 0.0]
-            end_mm = [20.0, 0.0, 0.0]
-            [workpiece]
-            xyz_mm = [400.0, 0.0, 300.0]
-            [tool_orientation]
-            mode = "fixed"
-            rpy_deg = [180.0, 0.0, 0.0]
-            [timing]
-            {timing}
-            [nodes]
-            count = 41
-            [report]
-            workspace_samples = 0
-            [process]
-            footprint = "gaussian"
-            sigma_mm = 2.0
-            peak_rate_um_s = 5.0
-            resolution_mm = 0.4
-            {process}
-            "#
-        )
+        super::line_job(timing, 41, &format!("{}\n{process}", super::GAUSSIAN))
     }
 
     #[test]

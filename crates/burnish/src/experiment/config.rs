@@ -1354,7 +1354,7 @@ impl Config {
         )
         .map_err(|e| e.within("feed scheduling ([process])"))?;
         let spans = mesh.map(|m| m.path.spans());
-        let (mut schedule, _) = super::schedule::schedule(
+        let mut schedule = super::schedule::schedule(
             path,
             spans,
             surface,

@@ -141,9 +141,9 @@ pub(crate) fn plane_around(
     )
 }
 
-/// Schedules the feed along `path` for `request` and returns the schedule; `unscheduled` is the
-/// duration of the timing without it [s], `time` re-times the path under a feed cap and returns its
-/// duration [s].
+/// Schedules the feed along `path` (its pass `spans`, if any) over `surface` for `request`; a relative
+/// `target_file` is read from `base_dir`. The durations in the summary are left at 0: the caller
+/// fills them in once it has timed the path with and without the schedule.
 ///
 /// # Errors
 /// A target file that cannot be read or does not fit the surface; the scheduler's errors (keys
@@ -155,7 +155,7 @@ pub(crate) fn schedule(
     process: &ProcessSetup,
     request: &ScheduleRequest,
     base_dir: Option<&FsPath>,
-) -> Result<(FeedSchedule, ScheduleOptions)> {
+) -> Result<FeedSchedule> {
     let tool = &process.tool;
     // A node every quarter tool radius (half a sigma for the Gaussian): the removal cannot resolve a
     // finer feed change, and the scheduler's cost grows with the nodes.
@@ -211,18 +211,15 @@ pub(crate) fn schedule(
         unscheduled_duration_s: 0.0,
         scheduled_duration_s: 0.0,
     };
-    Ok((
-        FeedSchedule {
-            surface,
-            target,
-            up_to_constant,
-            region: solved.region,
-            profile: solved.profile,
-            nodes,
-            summary,
-        },
-        options,
-    ))
+    Ok(FeedSchedule {
+        surface,
+        target,
+        up_to_constant,
+        region: solved.region,
+        profile: solved.profile,
+        nodes,
+        summary,
+    })
 }
 
 /// A measured error map from a JSON file: `{"depth_um": [[nx values] x ny]}` on the removal grid,

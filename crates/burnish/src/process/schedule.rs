@@ -279,7 +279,7 @@ impl ExecutedResidual {
                 .map(|((d, t), _)| (*d, *t))
         };
         let n = inside().count().max(1) as Real;
-        let mean_r = inside().map(|(d, t)| t - d).sum::<Real>() / n;
+        let mean_r = mean_residual(depth, target, region);
         let mean_d = inside().map(|(d, _)| d).sum::<Real>() / n;
         let offset = if up_to_constant { mean_r } else { 0.0 };
         let rms = |c: Real| (inside().map(|(d, t)| (t - d - c).powi(2)).sum::<Real>() / n).sqrt();
@@ -295,6 +295,40 @@ impl ExecutedResidual {
             mean_depth_um: mean_d * 1e6,
         }
     }
+
+    /// The residual per surface point [m]: `target - depth`, less its mean over `region` for an
+    /// error map (`up_to_constant`, as [`ExecutedResidual::of`] judges it), NaN outside `region`
+    /// (what the report's residual map draws).
+    pub fn field(
+        depth: &[Real],
+        target: &[Real],
+        region: &[bool],
+        up_to_constant: bool,
+    ) -> Vec<Real> {
+        let offset = if up_to_constant {
+            mean_residual(depth, target, region)
+        } else {
+            0.0
+        };
+        target
+            .iter()
+            .zip(depth)
+            .zip(region)
+            .map(|((t, d), &m)| if m { t - d - offset } else { Real::NAN })
+            .collect()
+    }
+}
+
+/// The mean of `target - depth` over `region` [m] (0 for an empty region).
+fn mean_residual(depth: &[Real], target: &[Real], region: &[bool]) -> Real {
+    let (mut n, mut sum) = (0usize, 0.0);
+    for ((d, t), m) in depth.iter().zip(target).zip(region) {
+        if *m {
+            n += 1;
+            sum += t - d;
+        }
+    }
+    sum / n.max(1) as Real
 }
 
 /// RMS about the mean of `v` over `mask`.
@@ -723,6 +757,37 @@ pub(crate) fn iteration_step<M: RemovalModel + ?Sized>(model: &M, resolution: Re
 mod tests {
     use super::*;
     use crate::process::model::{Footprint, RelativeSpeed, Tool};
+
+    #[test]
+    fn the_residual_field_is_what_the_residual_summary_measures() {
+        let n = 50;
+        let depth: Vec<Real> = (0..n)
+            .map(|i| 1e-6 * (1.0 + 0.3 * (i as Real).sin()))
+            .collect();
+        let target: Vec<Real> = (0..n)
+            .map(|i| 2e-6 + 1e-7 * (i as Real * 0.7).cos())
+            .collect();
+        let region: Vec<bool> = (0..n).map(|i| i % 7 != 3).collect();
+        for up_to_constant in [false, true] {
+            let f = ExecutedResidual::field(&depth, &target, &region, up_to_constant);
+            let s = ExecutedResidual::of(&depth, &target, &region, up_to_constant, 1e-7);
+            assert!(f.iter().zip(&region).all(|(r, m)| r.is_nan() != *m));
+            let inside: Vec<Real> = f.iter().copied().filter(|r| !r.is_nan()).collect();
+            let rms = (inside.iter().map(|r| r * r).sum::<Real>() / inside.len() as Real).sqrt();
+            assert!(
+                (rms * 1e6 - s.rms_um).abs() < 1e-12 * s.rms_um,
+                "{rms} vs {}",
+                s.rms_um
+            );
+            let mean = inside.iter().sum::<Real>() / inside.len() as Real;
+            if up_to_constant {
+                assert!(mean.abs() < 1e-20, "{mean}");
+            } else {
+                let i = region.iter().position(|m| *m).unwrap();
+                assert_eq!(f[i], target[i] - depth[i]);
+            }
+        }
+    }
 
     /// `<A x, y> = <x, A' y>` for the scheduler's operator (the solver's gradient relies on it), for
     /// the Gaussian fast path and the general path, with and without the mean removed.
