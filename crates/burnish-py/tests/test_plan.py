@@ -158,3 +158,60 @@ def test_the_gil_is_released_while_planning():
     stop.set()
     t.join()
     assert len(ticks) > 10
+
+
+LINE_JOB = {
+    "path": {"type": "line", "start_mm": [-20.0, 0.0, 0.0], "end_mm": [20.0, 0.0, 0.0]},
+    "workpiece": {"xyz_mm": [400.0, 0.0, 300.0]},
+    "tool_orientation": {"mode": "fixed", "rpy_deg": [180.0, 0.0, 0.0]},
+    "timing": {"law": "feed", "speed_mm_s": 40.0},
+    "nodes": {"count": 41},
+    "energy": {"enabled": False},
+    "report": {"html": False, "plots": False, "workspace_samples": 0},
+    "process": {"footprint": "gaussian", "sigma_mm": 2.0, "peak_rate_um_s": 5.0, "resolution_mm": 0.4},
+}
+
+
+def test_a_feed_schedule_from_python_meets_its_target_and_reads_maps_beside_the_config(tmp_path):
+    # A uniform 1 um: one Gaussian pass at feed f removes A sqrt(2 pi) sigma / f on its centre line,
+    # so the schedule's feed must sit near 5 * 2.5066 * 2 / 1 = 25.1 mm/s.
+    cfg = json.loads(json.dumps(LINE_JOB))
+    cfg["process"].update({"target": "uniform", "depth_um": 1.0, "feed_mm_s": [2.0, 40.0]})
+    p = burnish.plan(cfg)
+    s = p.summary["schedule"]
+    lo, hi = s["planned"]["feed_range_mm_s"]
+    analytic = 5.0 * np.sqrt(2.0 * np.pi) * 2.0
+    assert 2.0 - 1e-9 <= lo < analytic < 1.2 * hi and hi <= 40.0 + 1e-9
+    assert s["scheduled_duration_s"] > 0.0 and s["unscheduled_duration_s"] > 0.0
+    for name, m in p.summary["methods"].items():
+        res = m["removal"]["residual"]
+        assert abs(res["mean_depth_um"] - 1.0) < 0.2, (name, res)
+    # The scheduled timing is the one the trajectories follow: the TCP never outruns the feed cap.
+    assert p.summary["duration_s"] == pytest.approx(s["scheduled_duration_s"], rel=1e-9)
+
+    # A measured map on its own grid, named relative to the config file that uses it.
+    x = np.linspace(-30.0, 30.0, 13)
+    y = np.linspace(-10.0, 10.0, 5)
+    depth = 1.0 + 0.3 * np.tanh(x / 10.0)[None, :] + 0.0 * y[:, None]
+    (tmp_path / "map.json").write_text(json.dumps(
+        {"x_mm": x.tolist(), "y_mm": y.tolist(), "depth_um": depth.tolist()}))
+    cfg = json.loads(json.dumps(LINE_JOB))
+    cfg["process"].update({"target_file": "map.json", "feed_mm_s": [2.0, 40.0]})
+    toml = []
+    for section, keys in cfg.items():
+        toml.append(f"[{section}]")
+        toml += [f"{k} = {json.dumps(v)}" for k, v in keys.items()]
+    (tmp_path / "job.toml").write_text("\n".join(toml) + "\n")
+    q = burnish.plan(tmp_path / "job.toml")
+    s = q.summary["schedule"]
+    assert s["target"] == "map.json"
+    # The map is judged up to a constant: the schedule cuts its RMS about the mean.
+    assert s["planned"]["target_rms_um"] > 0.05
+    # (one pass cannot shape the band's ends, and the shallow end wants more than the 40 mm/s cap)
+    assert s["planned"]["residual_rms_um"] < 0.6 * s["planned"]["rms_before_um"]
+    assert s["planned"]["ratio_to_target"] < 0.75
+    for name, m in q.summary["methods"].items():
+        assert m["removal"]["residual"]["ratio_to_target"] < 0.9, name
+    # From a dict, a relative map is not beside any file: the error names the key and the file.
+    with pytest.raises(burnish.BurnishError, match=r"process\.target_file .*map\.json"):
+        burnish.plan(cfg)
