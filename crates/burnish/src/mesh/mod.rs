@@ -278,47 +278,65 @@ impl Mesh {
             ));
         }
         let min_area = DEGENERATE_AREA_RATIO * size * size;
-        let mut face_normals = Vec::with_capacity(triangles.len());
-        let mut vertex_normals = vec![Vec3::zeros(); vertices.len()];
-        let mut degenerate = 0;
         // Angle-weighted vertex normals (Thürmer and Wüthrich 1998): each face counts with its
         // corner angle, so the result does not depend on how a flat region is triangulated. The
         // corner angles are `atan2(|u x v|, u . v)`, and `|u x v|` is twice the triangle's area at
-        // every corner; they are taken a block at a time so that `atan2_slice` runs vectorised.
+        // every corner. Face normals and corner angles are computed in parallel (a block at a
+        // time, so that `atan2_slice` runs vectorised); the sums into the vertices then run in
+        // triangle order on one thread, so the normals do not depend on the number of threads.
+        use rayon::prelude::*;
         const BLOCK: usize = 256;
-        let mut ys = [0.0; 3 * BLOCK];
-        let mut xs = [0.0; 3 * BLOCK];
-        let mut angles = [0.0; 3 * BLOCK];
-        for chunk in triangles.chunks(BLOCK) {
-            let first = face_normals.len();
-            for (j, t) in chunk.iter().enumerate() {
-                let [a, b, c] = t.map(|k| vertices[k as usize]);
-                let (ab, bc, ca) = (b - a, c - b, a - c);
-                let cross = ab.cross(&(c - a));
-                let twice_area = cross.norm();
-                if !(0.5 * twice_area > min_area) {
-                    degenerate += 1;
-                    face_normals.push(Vec3::zeros());
-                } else {
-                    face_normals.push(cross / twice_area);
+        const TASK: usize = 64 * BLOCK;
+        let mut face_normals = vec![Vec3::zeros(); triangles.len()];
+        let mut corner_angles = vec![[0.0; 3]; triangles.len()];
+        let degenerate: usize = triangles
+            .par_chunks(TASK)
+            .zip(face_normals.par_chunks_mut(TASK))
+            .zip(corner_angles.par_chunks_mut(TASK))
+            .map(|((tris, normals), angles)| {
+                let mut degenerate = 0;
+                let mut ys = [0.0; 3 * BLOCK];
+                let mut xs = [0.0; 3 * BLOCK];
+                let mut out = [0.0; 3 * BLOCK];
+                for ((chunk, normals), angles) in tris
+                    .chunks(BLOCK)
+                    .zip(normals.chunks_mut(BLOCK))
+                    .zip(angles.chunks_mut(BLOCK))
+                {
+                    for (j, (t, nf)) in chunk.iter().zip(normals.iter_mut()).enumerate() {
+                        let [a, b, c] = t.map(|k| vertices[k as usize]);
+                        let (ab, bc, ca) = (b - a, c - b, a - c);
+                        let cross = ab.cross(&(c - a));
+                        let twice_area = cross.norm();
+                        if !(0.5 * twice_area > min_area) {
+                            degenerate += 1;
+                        } else {
+                            *nf = cross / twice_area;
+                        }
+                        ys[3 * j..3 * j + 3].fill(twice_area);
+                        xs[3 * j] = -ab.dot(&ca);
+                        xs[3 * j + 1] = -bc.dot(&ab);
+                        xs[3 * j + 2] = -ca.dot(&bc);
+                    }
+                    let m = 3 * chunk.len();
+                    crate::math::atan2_slice(&ys[..m], &xs[..m], &mut out[..m]);
+                    for (j, a) in angles.iter_mut().enumerate() {
+                        *a = [out[3 * j], out[3 * j + 1], out[3 * j + 2]];
+                    }
                 }
-                ys[3 * j..3 * j + 3].fill(twice_area);
-                xs[3 * j] = -ab.dot(&ca);
-                xs[3 * j + 1] = -bc.dot(&ab);
-                xs[3 * j + 2] = -ca.dot(&bc);
+                degenerate
+            })
+            .sum();
+        let mut vertex_normals = vec![Vec3::zeros(); vertices.len()];
+        for ((t, nf), angles) in triangles.iter().zip(&face_normals).zip(&corner_angles) {
+            if *nf == Vec3::zeros() {
+                continue;
             }
-            let m = 3 * chunk.len();
-            crate::math::atan2_slice(&ys[..m], &xs[..m], &mut angles[..m]);
-            for (j, t) in chunk.iter().enumerate() {
-                let nf = face_normals[first + j];
-                if nf == Vec3::zeros() {
-                    continue;
-                }
-                for k in 0..3 {
-                    vertex_normals[t[k] as usize] += nf * angles[3 * j + k];
-                }
+            for (&k, angle) in t.iter().zip(angles) {
+                vertex_normals[k as usize] += nf * *angle;
             }
         }
+        drop(corner_angles);
         for nv in &mut vertex_normals {
             let len = nv.norm();
             if len > 0.0 {
