@@ -13,6 +13,24 @@ use serde_json::Value;
 /// Burnish's default grid against toppra at 30000 grid points, relative [-] (the 0.1 %).
 const OPTIMALITY_REL_TOL: Real = 1e-3;
 
+/// The solution sampled every millisecond from 0 to its duration: `f(point, inside)`, with `inside`
+/// true where the point lies in one of the reported slowdown zones (to 1e-9 m).
+fn each_ms(
+    sol: &burnish::timing::topp::Solution,
+    mut f: impl FnMut(&burnish::timing::PathTime, bool),
+) {
+    let mut t = 0.0;
+    while t <= sol.duration() {
+        let pt = sol.scaling.at(t);
+        let inside = sol
+            .slowdowns
+            .iter()
+            .any(|z| pt.s >= z.s_start - 1e-9 && pt.s <= z.s_end + 1e-9);
+        f(&pt, inside);
+        t += 1e-3;
+    }
+}
+
 fn reals(v: &Value) -> Vec<Real> {
     v.as_array()
         .expect("numbers")
@@ -276,14 +294,8 @@ fn feed_law_keeps_the_feed_outside_its_slowdowns() {
             assert!(z.lowest_speed < feed * (1.0 - SLOWDOWN_REL));
         }
         // Outside the zones the TCP moves at the feed (the TCP speed is sd: s is arc length).
-        let mut t = 0.0;
         let mut checked = 0;
-        while t <= sol.duration() {
-            let pt = sol.scaling.at(t);
-            let inside = sol
-                .slowdowns
-                .iter()
-                .any(|z| pt.s >= z.s_start - 1e-9 && pt.s <= z.s_end + 1e-9);
+        each_ms(sol, |pt, inside| {
             if !inside {
                 assert!(
                     (pt.sd - feed).abs() <= SLOWDOWN_REL * feed,
@@ -293,8 +305,7 @@ fn feed_law_keeps_the_feed_outside_its_slowdowns() {
                 );
                 checked += 1;
             }
-            t += 1e-3;
-        }
+        });
         println!("   {checked} samples at the feed");
         if limits == slow && feed > 0.1 {
             // Slowed in the middle of the path by a joint's velocity limit, and said so.
@@ -377,9 +388,8 @@ mod varying_cap_and_corners {
         let sol = &capped.solution;
         assert!(sol.certificate.holds(), "{:?}", sol.certificate);
         assert!(sol.duration() > plain.solution.duration() * 1.2);
-        let (mut t, mut followed) = (0.0, 0);
-        while t <= sol.duration() {
-            let pt = sol.scaling.at(t);
+        let mut followed = 0;
+        super::each_ms(sol, |pt, inside| {
             let c = cap.max_speed(pt.s);
             // s is arc length: sd is the TCP speed.
             assert!(
@@ -388,10 +398,6 @@ mod varying_cap_and_corners {
                 pt.sd,
                 pt.s
             );
-            let inside = sol
-                .slowdowns
-                .iter()
-                .any(|z| pt.s >= z.s_start - 1e-9 && pt.s <= z.s_end + 1e-9);
             if !inside {
                 assert!(
                     (pt.sd - c).abs() <= SLOWDOWN_REL * c,
@@ -401,8 +407,7 @@ mod varying_cap_and_corners {
                 );
                 followed += 1;
             }
-            t += 1e-3;
-        }
+        });
         // Rest to rest: only the ends are slow, the rest follows the wave.
         assert!(
             followed as Real > 0.9 * sol.duration() / 1e-3,
