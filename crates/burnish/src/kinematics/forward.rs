@@ -1,6 +1,6 @@
 //! Forward kinematics: the paper's Eq. 1-2 (product of the link transforms).
 
-use nalgebra::{Rotation3, Translation3, UnitQuaternion};
+use nalgebra::{Quaternion, Translation3, UnitQuaternion};
 
 use crate::math::{DOF, Joints, Mat3, Pose, Real, Vec3, sin_cos_n};
 use crate::robot::chain::Canonical;
@@ -102,12 +102,12 @@ impl Frame {
         Mat3::from_columns(&[self.x, self.y, self.z])
     }
 
+    /// The frame as a pose: the rotation as a unit quaternion by [`quaternion_of`].
     #[inline]
     pub(crate) fn to_pose(self) -> Pose {
-        let r = Rotation3::from_matrix_unchecked(self.rotation());
         Pose::from_parts(
             Translation3::from(self.p),
-            UnitQuaternion::from_rotation_matrix(&r),
+            UnitQuaternion::new_unchecked(quaternion_of(&self.x, &self.y, &self.z)),
         )
     }
 
@@ -123,6 +123,48 @@ impl Frame {
             p: self.p + m * t,
         }
     }
+}
+
+/// The quaternion of the rotation with columns `x`, `y`, `z`: Shepperd's method, bit for bit what
+/// `nalgebra::UnitQuaternion::from_rotation_matrix` gives, without its branches.
+///
+/// The method divides by the largest of `4 w^2, 4 x^2, 4 y^2, 4 z^2` (chosen by the trace and the
+/// diagonal). nalgebra branches on that choice; for joint configurations in no particular order (a
+/// workspace scan, a batch from Python) the branch is a coin toss, and a mispredicted branch costs
+/// about as much as the square root. Here the choice is an index: the radicand's terms, the three
+/// numerators and the slots they go to are picked from small tables, with the same operations in the
+/// same order as nalgebra's branch for that case (`a - b` is `a + (-b)` exactly).
+#[inline(always)]
+pub(crate) fn quaternion_of(x: &Vec3, y: &Vec3, z: &Vec3) -> Quaternion<Real> {
+    // m[row][col] = column col's row entry.
+    let (m00, m01, m02) = (x.x, y.x, z.x);
+    let (m10, m11, m12) = (x.y, y.y, z.y);
+    let (m20, m21, m22) = (x.z, y.z, z.z);
+    let tr = m00 + m11 + m22;
+    let not_w = !(tr > 0.0) as usize;
+    let not_x = !(m00 > m11 && m00 > m22) as usize;
+    let not_y = !(m11 > m22) as usize;
+    // 0: w largest, 1: x, 2: y, 3: z (nalgebra's order of tests).
+    let case = not_w * (1 + not_x * (1 + not_y));
+    // The radicand ((a + b) + c) + d of each case: tr + 1, then 1 + m_ii - m_jj - m_kk.
+    let terms = [
+        [m00, m11, m22, 1.0],
+        [1.0, m00, -m11, -m22],
+        [1.0, m11, -m00, -m22],
+        [1.0, m22, -m00, -m11],
+    ][case];
+    let denom = (((terms[0] + terms[1]) + terms[2]) + terms[3]).sqrt() * 2.0;
+    let (p1, p2, p3) = (m21 - m12, m02 - m20, m10 - m01);
+    let (s1, s2, s3) = (m01 + m10, m02 + m20, m12 + m21);
+    let nums = [[p1, p2, p3], [p1, s1, s2], [p2, s1, s3], [p3, s2, s3]][case];
+    // The slots (w, x, y, z) the three ratios fill: all but the case's own.
+    let slots = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]][case];
+    let mut wxyz = [0.0; 4];
+    wxyz[case] = 0.25 * denom;
+    for (slot, num) in slots.into_iter().zip(nums) {
+        wxyz[slot] = num / denom;
+    }
+    Quaternion::new(wxyz[0], wxyz[1], wxyz[2], wxyz[3])
 }
 
 /// Walks the canonical MDH chain from the base to link frame 6 (the paper's Eq. 1-2).
@@ -325,5 +367,69 @@ impl Robot {
     #[inline(always)]
     pub(crate) fn axes_and_tool(&self, q: &Joints) -> ([Vec3; DOF], [Vec3; DOF], Frame) {
         self.kin.axes_and_tool(q)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Rotation3;
+
+    /// nalgebra's quaternion of the same columns.
+    fn nalgebra_of(x: &Vec3, y: &Vec3, z: &Vec3) -> Quaternion<Real> {
+        let r = Rotation3::from_matrix_unchecked(Mat3::from_columns(&[*x, *y, *z]));
+        *UnitQuaternion::from_rotation_matrix(&r).quaternion()
+    }
+
+    fn bits(q: &Quaternion<Real>) -> [u64; 4] {
+        [q.w, q.i, q.j, q.k].map(|v| v.to_bits())
+    }
+
+    #[test]
+    fn quaternion_of_is_nalgebras_bit_for_bit_in_every_case() {
+        // Rotations by angles up to a half turn about axes in every direction: the trace and each
+        // diagonal entry take their turn as the largest, so all four of Shepperd's cases occur.
+        let mut seen = [0usize; 4];
+        let mut rng = crate::analysis::workspace::SplitMix64::new(0x2545_F491_4F6C_DD1D);
+        let mut uniform = move || rng.uniform();
+        for _ in 0..20_000 {
+            let axis = Vec3::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
+            if axis.norm() < 1e-3 {
+                continue;
+            }
+            let angle = std::f64::consts::PI * (2.0 * uniform() - 1.0);
+            let r = Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle);
+            let m = r.matrix();
+            let (x, y, z) = (m.column(0).into(), m.column(1).into(), m.column(2).into());
+            let ours = quaternion_of(&x, &y, &z);
+            assert_eq!(bits(&ours), bits(&nalgebra_of(&x, &y, &z)), "{m}");
+            let (m00, m11, m22) = (m[(0, 0)], m[(1, 1)], m[(2, 2)]);
+            let case = if m00 + m11 + m22 > 0.0 {
+                0
+            } else if m00 > m11 && m00 > m22 {
+                1
+            } else if m11 > m22 {
+                2
+            } else {
+                3
+            };
+            seen[case] += 1;
+        }
+        assert!(seen.iter().all(|&n| n > 1000), "cases seen: {seen:?}");
+        // Exact half turns and the identity (ties between diagonal entries).
+        for (x, y, z) in [
+            (Vec3::x(), Vec3::y(), Vec3::z()),
+            (Vec3::x(), -Vec3::y(), -Vec3::z()),
+            (-Vec3::x(), Vec3::y(), -Vec3::z()),
+            (-Vec3::x(), -Vec3::y(), Vec3::z()),
+        ] {
+            assert_eq!(
+                bits(&quaternion_of(&x, &y, &z)),
+                bits(&nalgebra_of(&x, &y, &z))
+            );
+        }
+        // A NaN entry gives NaN everywhere, as in nalgebra (the sign of a NaN carries nothing).
+        let nan = quaternion_of(&Vec3::new(Real::NAN, 0.0, 0.0), &Vec3::y(), &Vec3::z());
+        assert!([nan.w, nan.i, nan.j, nan.k].iter().all(|v| v.is_nan()));
     }
 }
