@@ -26,8 +26,9 @@ use crate::math::{
     sin_cos,
 };
 
-/// Batch lanes: six angles for each of up to 8 candidates.
-const LANES: usize = 6 * MAX_SOLUTIONS;
+/// Batch lanes: q1 of each shoulder root (2), q5 and q6 of each wrist root (2 x 4), and q2, q3, q4 of
+/// each candidate (3 x 8). Each angle is computed once, however many candidates share it.
+const LANES: usize = 2 + 2 * 4 + 3 * MAX_SOLUTIONS;
 use crate::robot::JointLimit;
 
 /// The UR-class solver for one robot: its zero-configuration geometry and its joint ranges.
@@ -224,11 +225,17 @@ impl IkSolver for UrSolver {
         let mut out_of_range: Option<(usize, Real)> = None;
         let mut candidates = 0usize;
         let rho5 = (self.q5_a * self.q5_a + self.q5_b * self.q5_b).sqrt();
-        // Per candidate six (sin, cos) lanes, turned into angles at the end.
+        // (sin, cos) lanes, turned into angles at the end; per candidate the lanes of its q1, of its
+        // (q5, q6) and of its (q2, q3, q4).
         let mut ys = [0.0; LANES];
         let mut xs = [1.0; LANES];
+        let mut lanes = 0usize;
+        let mut cands = [(0usize, 0usize, 0usize); MAX_SOLUTIONS];
         let mut n = 0usize;
         for &(cq1, sq1) in &q1_roots[..n1] {
+            let lane1 = lanes;
+            (ys[lanes], xs[lanes]) = (sq1, cq1);
+            lanes += 1;
             let r1t = rotation_about(&h[0], cq1, -sq1);
             let t5 = k.dot(&(r1t * z6)) - self.q5_c0;
             let (q5_roots, n5) = match harmonic_roots(self.q5_a, self.q5_b, t5, rho5) {
@@ -259,6 +266,10 @@ impl IkSolver for UrSolver {
                     reason.get_or_insert(NoSolution::Orientation);
                     continue;
                 };
+                let lane5 = lanes;
+                ys[lanes..lanes + 2].copy_from_slice(&[s5, s6]);
+                xs[lanes..lanes + 2].copy_from_slice(&[c5, c6]);
+                lanes += 2;
                 // The point of axis 4, which only joints 2 and 3 move.
                 let y = p[4] + rotate_vector(&h[4], c5, -s5, &(p[3] - p[4]));
                 let y = p[5] + rotate_vector(&h[5], c6, -s6, &(y - p[5]));
@@ -300,9 +311,10 @@ impl IkSolver for UrSolver {
                         self.sigma4 * (s234 * c23 - c234 * s23),
                     );
                     if n < MAX_SOLUTIONS {
-                        let l = 6 * n;
-                        ys[l..l + 6].copy_from_slice(&[sq1, sq2, sq3, s4, s5, s6]);
-                        xs[l..l + 6].copy_from_slice(&[cq1, cq2, cq3, c4, c5, c6]);
+                        ys[lanes..lanes + 3].copy_from_slice(&[sq2, sq3, s4]);
+                        xs[lanes..lanes + 3].copy_from_slice(&[cq2, cq3, c4]);
+                        cands[n] = (lane1, lane5, lanes);
+                        lanes += 3;
                         n += 1;
                     }
                 }
@@ -310,13 +322,20 @@ impl IkSolver for UrSolver {
         }
         // All angles in one vectorised batch.
         let mut raw = [0.0; LANES];
-        atan2_slice(&ys[..6 * n], &xs[..6 * n], &mut raw[..6 * n]);
+        atan2_slice(&ys[..lanes], &xs[..lanes], &mut raw[..lanes]);
         candidates += n;
-        for c in 0..n {
+        for &(l1, l5, l2) in &cands[..n] {
             out.push_in_range(
                 Joints::zeros(),
                 0,
-                &raw[6 * c..6 * c + 6],
+                &[
+                    raw[l1],
+                    raw[l2],
+                    raw[l2 + 1],
+                    raw[l2 + 2],
+                    raw[l5],
+                    raw[l5 + 1],
+                ],
                 limits,
                 seed,
                 near_double,
