@@ -322,7 +322,9 @@ impl Robot {
     /// // The paper's Eq. 9: (154.1186, 160.9804, 80.3997) mm.
     /// assert!((p.x - 154.1186).abs() < 5e-5 && (p.y - 160.9804).abs() < 5e-5);
     /// ```
-    #[inline]
+    // Always inlined: called once per sample in the hot loops, and the call (with the pose returned
+    // through memory) costs as much as a link of the chain.
+    #[inline(always)]
     pub fn forward(&self, q: &Joints) -> Pose {
         let flange = walk(&self.kin, q, |_, _, _| {}, |_, _| {});
         tool_frame(&self.kin, &flange).to_pose()
