@@ -8,7 +8,9 @@
 - B-spline: fit and evaluation against SciPy (bench/bspline_scipy.py);
 - plan: the whole default experiment, compute only (crates/burnish/benches/plan.rs);
 - robots (bench/robot_peers.py), the Python API (bench/python_api.py), meshes and tool paths
-  (bench/toolpath_trimesh.py), time-optimal timing (bench/topp_toppra.py), removal (bench/removal.py).
+  (bench/toolpath_trimesh.py), time-optimal timing (bench/topp_toppra.py), removal (bench/removal.py);
+- the IRB120 kernels of the commit before the general serial chain against the working tree, in
+  alternation (bench/kernel_ab.py; builds that commit in a worktree under /tmp the first time).
 
 Run from anywhere, on a quiet machine:  /work/venv/bin/python bench/run_all.py [--quick]
 Needs the Python packages numpy, scipy, pin (Pinocchio), roboticstoolbox-python, toppra, trimesh,
@@ -176,6 +178,8 @@ def main():
         ("Time-optimal timing (bench/topp_toppra.py)", markdown("topp_toppra.py")),
         ("Material removal (bench/removal.py)", markdown("removal.py")),
     ]
+    sections.append(("IRB120 kernels before and after the general chain (bench/kernel_ab.py)",
+                     markdown("kernel_ab.py", *(["--quick", "--rounds", "3"] if quick else []))))
     if (ROOT / "bench" / "removal_plan.py").exists():
         sections.append(("Removal of a plan (bench/removal_plan.py)", markdown("removal_plan.py")))
     doc = [
