@@ -18,7 +18,7 @@ kernels on this host, in the same session, alternating:
    host factor (rs-opw-kinematics today / then).
 
 Run: /work/venv/bin/python bench/kernel_ab.py [--rounds N] [--quick]
-Takes about 10 minutes with the worktree built; never run it while other work compiles.
+Takes about 15 minutes with the worktree built; never run it while other work compiles.
 """
 import argparse
 import json
@@ -42,7 +42,11 @@ KERNELS = [
     ("rs-opw-kinematics `forward` (host yardstick)", "kinematics", "^fk/", "fk", "rs-opw-kinematics"),
     ("rs-opw-kinematics `inverse`", "kinematics", "^ik/rs-opw-kinematics$", "ik", "rs-opw-kinematics"),
 ]
-KINEMATICS_FILTER = "|".join(k[2] for k in KERNELS if k[1] == "kinematics")
+# One criterion filter per bench, from the kernels' own filters (each once).
+FILTERS = {
+    bench: "|".join(dict.fromkeys(k[2] for k in KERNELS if k[1] == bench))
+    for bench in dict.fromkeys(k[1] for k in KERNELS)
+}
 
 
 def run(cmd, cwd, env=None):
@@ -93,14 +97,14 @@ def main():
     }
     for label, (cwd, target) in trees.items():
         env = dict(os.environ, CARGO_TARGET_DIR=str(target))
-        for bench in ("kinematics", "dynamics"):
-            run(["cargo", "bench", "-p", "burnish", "--bench", bench, "--no-run"], cwd, env)
+        benches = [arg for bench in FILTERS for arg in ("--bench", bench)]
+        run(["cargo", "bench", "-p", "burnish", *benches, "--no-run"], cwd, env)
 
     samples = {(label, k[3], k[4]): [] for label in trees for k in KERNELS}
     for _ in range(args.rounds):
         for label, (cwd, target) in trees.items():
             env = dict(os.environ, CARGO_TARGET_DIR=str(target))
-            for bench, filt in (("kinematics", KINEMATICS_FILTER), ("dynamics", "^rnea/burnish$")):
+            for bench, filt in FILTERS.items():
                 run(["cargo", "bench", "-p", "burnish", "--bench", bench, "--", filt, *extra], cwd, env)
             for _, _, _, group, name in KERNELS:
                 samples[(label, group, name)].append(median_ns(target, group, name))
