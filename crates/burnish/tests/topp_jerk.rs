@@ -203,6 +203,43 @@ fn jerk_limits_with_a_binding_torque_limit_and_a_tcp_cap() {
     assert!(check_jerk_by_differences(&path, &sol, 50.0) < 1.0 + 1e-4);
 }
 
+/// Two random cases that once ran out of rounds (found by the property test below, kept in its
+/// regressions file too): a three-waypoint path whose second-order solve chased an excess of one ulp
+/// between grid points for 40 rounds, and a two-waypoint path riding its velocity limit whose
+/// jerk-limited programs kept finding new bulges for 24. Both are timed, certified, and no faster than
+/// their second-order optimum.
+#[test]
+fn paths_that_once_ran_out_of_rounds_are_timed() {
+    for (seed, n, amp, v, a, j) in [
+        (
+            355_604,
+            3,
+            0.05,
+            2.942_345_687_930_383_3,
+            2.557_250_892_624_729,
+            5.0,
+        ),
+        (
+            658_256,
+            2,
+            0.688_649_773_020_976,
+            2.019_166_807_084_823,
+            11.425_720_228_263_604,
+            198.929_350_337_537_13,
+        ),
+    ] {
+        let path = random_path(seed, n, amp);
+        let second = Limits::new(Joints::repeat(v)).with_accel(Joints::repeat(a));
+        let free = time_optimal(&path, None, &second, &Options::default()).unwrap();
+        assert!(free.certificate.holds(), "{:?}", free.certificate);
+        let limits = second.with_jerk(Joints::repeat(j));
+        let sol = time_optimal(&path, None, &limits, &Options::default()).unwrap();
+        assert!(sol.certificate.holds(), "{:?}", sol.certificate);
+        assert!(sol.duration() >= free.duration() * (1.0 - 1e-9));
+        assert!(check_jerk_by_differences(&path, &sol, j) < 1.0 + 1e-4);
+    }
+}
+
 proptest::proptest! {
     #![proptest_config(proptest::prelude::ProptestConfig { cases: 12, ..Default::default() })]
 

@@ -39,6 +39,12 @@ const SLP_REL_CHANGE: Real = 1e-4;
 const PRUNE_SLACK: Real = 0.1;
 /// Largest number of programs.
 pub(crate) const MAX_PROGRAMS: usize = 24;
+/// An interior point whose row comes within this of its limit becomes a row of the program there
+/// (normalised units) [-], not only one past it. A profile riding a velocity limit bulges over it
+/// between grid points, and each program moves the bulges a little: cutting only the points past the
+/// limit added a few dozen new ones per round, and a two-waypoint path ran out of programs. A cut that
+/// does not bind leaves the optimum where it is.
+const CUT_NEAR: Real = 1e-3;
 
 /// What the jerk-limited solve works on.
 pub(crate) struct JerkProblem<'a> {
@@ -608,13 +614,16 @@ pub(crate) fn tighten_interior(
                 let v = (c[0] * sddd + c[1] * sd * sdd + c[2] * x * sd).abs();
                 point[NV + N2 + j] = point[NV + N2 + j].max(v);
             }
-            // A row past its limit here for the first time becomes a row of the program here.
+            // A row near or past its limit here for the first time becomes a row of the program here;
+            // only one past it means the program must be solved again.
             if affine {
                 for (k, w) in point.iter_mut().enumerate() {
-                    if *w > limit && !cuts.has(i, f, k) {
+                    if *w > 1.0 - CUT_NEAR && !cuts.has(i, f, k) {
                         cuts.add(i, f, k);
-                        raised += 1;
-                        *w = Real::NEG_INFINITY;
+                        if *w > limit {
+                            raised += 1;
+                            *w = Real::NEG_INFINITY;
+                        }
                     }
                 }
             }

@@ -57,6 +57,12 @@ const MARGIN_GROWTH: Real = 1.1;
 const MARGIN_REGROWTH: Real = 10.0;
 /// The secant of a margin's effect is used when the row moves by at least this fraction of it [-].
 const SECANT_MIN_SLOPE: Real = 0.05;
+/// A row within this of [`INTERIOR_TARGET`] between grid points counts as meeting it (normalised
+/// units) [-]: the rows are sums of terms of order one, evaluated with a rounding error of a few ulps,
+/// and an excess of that size is noise, not a bulge that a margin can remove. Without the slack, rows
+/// held at their value by a neighbouring segment had their margins raised by ten times an excess of
+/// 1e-16 per round until the rounds ran out.
+const ROW_ROUNDING: Real = 1e-14;
 /// Rounds of "solve, check between grid points, tighten" before giving up (a fine grid on a path
 /// whose acceleration limit binds everywhere took 15).
 const MAX_ROUNDS: usize = 40;
@@ -1153,7 +1159,7 @@ pub(crate) fn raise_margins(
     let limit = 1.0 - INTERIOR_TARGET;
     let mut raised = 0;
     for (k, &v) in worst.iter().enumerate() {
-        if v > limit {
+        if v > limit + ROW_ROUNDING {
             let m = margins.get(i).map_or(0.0, |m| m[k]);
             let mut next = match margins.last(i, k) {
                 // Raised before without absorbing the excess: the row moves only by a fraction of
@@ -1164,7 +1170,9 @@ pub(crate) fn raise_margins(
                     if slope > SECANT_MIN_SLOPE {
                         m + MARGIN_GROWTH * (v - limit) / slope
                     } else {
-                        m + MARGIN_REGROWTH * (v - limit)
+                        // Too flat to use: the row hardly follows the margin, so steps of the size
+                        // of the excess may never reach it. The step at least doubles each round.
+                        m + (MARGIN_REGROWTH * (v - limit)).max(2.0 * (m - m0))
                     }
                 }
                 _ => m + MARGIN_GROWTH * (v - limit),
