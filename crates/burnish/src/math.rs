@@ -197,6 +197,20 @@ const ATAN_P: [Real; 8] = [
     0.044_469_004_832_898_784,
 ];
 
+/// `P(u)` of the arctangent kernel, by Estrin's scheme: its longest chain is three multiply-adds
+/// where Horner's has seven, and the IK's scalar calls wait on that chain. With `u <= tan²(pi/12)`
+/// the terms fall fast, so the rounding is as good as Horner's (checked to 4 ulps in the tests).
+#[inline(always)]
+fn atan_poly(u: Real) -> Real {
+    let u2 = u * u;
+    let u4 = u2 * u2;
+    let p01 = ATAN_P[0] + ATAN_P[1] * u;
+    let p23 = ATAN_P[2] + ATAN_P[3] * u;
+    let p45 = ATAN_P[4] + ATAN_P[5] * u;
+    let p67 = ATAN_P[6] + ATAN_P[7] * u;
+    (p01 + p23 * u2) + (p45 + p67 * u2) * u4
+}
+
 /// Four-quadrant arctangent of `y / x` [rad], within about two ulps of `f64::atan2`.
 ///
 /// The analytic IK evaluates some thirty of these per pose, and libm's correctly rounded `atan2` is
@@ -222,10 +236,7 @@ pub fn atan2(y: Real, x: Real) -> Real {
         t
     };
     let u = tr * tr;
-    let mut p = ATAN_P[7];
-    for c in ATAN_P[..7].iter().rev() {
-        p = p * u + c;
-    }
+    let p = atan_poly(u);
     let mut r = tr + tr * u * p;
     if big {
         r += std::f64::consts::FRAC_PI_6;
@@ -264,10 +275,7 @@ pub fn atan2_slice(y: &[Real], x: &[Real], out: &mut [Real]) {
         let bottom = if big { num + den * SQRT_3 } else { den };
         let tr = top / bottom;
         let u = tr * tr;
-        let mut p = ATAN_P[7];
-        for c in ATAN_P[..7].iter().rev() {
-            p = p * u + c;
-        }
+        let p = atan_poly(u);
         let mut r = tr + tr * u * p;
         r += if big {
             std::f64::consts::FRAC_PI_6

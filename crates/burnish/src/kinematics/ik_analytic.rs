@@ -30,7 +30,7 @@ use crate::kinematics::ik::{
     IkSolutions, IkSolver, MAX_SOLUTIONS, NoSolution, SolverKind, representative,
 };
 use crate::math::{
-    DOF, GEOMETRY_TOL, Joints, Mat3, Pose, Real, Vec3, atan2, atan2_slice, rotate_vector,
+    DOF, GEOMETRY_TOL, Joints, Mat3, Pose, Real, Vec3, atan2_n, atan2_slice, rotate_vector,
     rotation_about,
 };
 use crate::robot::JointLimit;
@@ -50,6 +50,8 @@ const WRIST_SINGULAR_TOL: Real = 1e-10;
 pub(crate) const NEAR_DOUBLE_ROOT: Real = 1e-8;
 /// Batch lanes: (q4, q5, q6) for up to 8 wrist roots.
 const LANES: usize = 3 * MAX_SOLUTIONS;
+/// Arm batch lanes: q1 for 2 shoulder roots, then q3 and then q2 for 2 elbow roots of each.
+const ARM_LANES: usize = 2 + 2 * 2 + 2 * 2;
 
 /// `x + pi` wrapped into (-pi, pi].
 #[inline(always)]
@@ -366,50 +368,42 @@ impl SubproblemSolver {
             }
         }
 
-        let limits = &self.limits;
-        for &(cq1, sq1) in &q1_roots[..n1] {
+        // Arm stage, in two passes. The first does the geometry of every (q1, q3) root pair and
+        // collects the sines and cosines of q1, q3 and q2 in one atan2 batch (ARM_LANES); the second
+        // range-checks them in the order q1, q3, q2 and solves the wrist of the usable ones only.
+        // Scalar atan2 calls, one after the other, were a quarter of the solve.
+        let q3_lane = |i: usize, j: usize| 2 + 2 * i + j;
+        let q2_lane = |i: usize, j: usize| 6 + 2 * i + j;
+        let mut ya = [0.0; ARM_LANES];
+        let mut xa = [1.0; ARM_LANES];
+        let mut turned = [(Vec3::zeros(), Vec3::zeros()); 2];
+        let mut q3_pairs = [[(1.0, 0.0); 2]; 2];
+        let mut n3s = [0usize; 2];
+        let mut reach_failed = [None; 2];
+        for (i, &(cq1, sq1)) in q1_roots[..n1].iter().enumerate() {
             // The wrist centre, and the wrist targets, with joint 1 turned back to zero.
             let r1t = rotation_about(&h[0], cq1, -sq1);
             let w = g.p[0] + r1t * v;
-            let g6_1 = r1t * g6;
-            let gx_1 = r1t * gx;
+            turned[i] = (r1t * g6, r1t * gx);
             let u = w - g.p[1];
             let u_perp = u - h[1] * h[1].dot(&u);
             let dist_sq = u_perp.norm_squared();
+            (ya[i], xa[i]) = (sq1, cq1);
             // q3: |a + R(h3, q3) b| = |u_perp| (law of cosines).
             let c3 = 0.5 * (dist_sq - g.a2_plus_b2);
-            let (q3_roots, n3) = match harmonic_roots(g.a3, g.b3, c3, g.ab) {
-                Ok(r) => {
-                    let [(c1a, s1a), (c1b, s1b)] = r.0;
+            match harmonic_roots(g.a3, g.b3, c3, g.ab) {
+                Ok((r, k)) => {
+                    let [(c1a, s1a), (c1b, s1b)] = r;
                     near_double |= (c1a - c1b).abs() + (s1a - s1b).abs() < NEAR_DOUBLE_ROOT;
-                    r
+                    q3_pairs[i] = r;
+                    n3s[i] = k;
                 }
                 Err(_) => {
-                    let (na, nb) = (g.a.norm(), g.b.norm());
-                    reason.get_or_insert(NoSolution::OutOfReach {
-                        distance_m: dist_sq.sqrt(),
-                        min_m: (na - nb).abs(),
-                        max_m: na + nb,
-                    });
+                    reach_failed[i] = Some(dist_sq.sqrt());
                     continue;
                 }
-            };
-            // Arm joints are checked against their ranges as soon as they are known (after the reach test,
-            // so that an unreachable pose says so), and the wrist is only solved for arm configurations
-            // that can be used: q3 spans half a turn on the IRB120.
-            let q1_raw = atan2(sq1, cq1);
-            let Some(q1) = representative(q1_raw, &limits[0], seed_or_zero(0)) else {
-                out_of_range.get_or_insert((1, q1_raw));
-                candidates += 1;
-                continue;
-            };
-            for &(cq3, sq3) in &q3_roots[..n3] {
-                let q3_raw = atan2(sq3, cq3);
-                let Some(q3) = representative(q3_raw, &limits[2], seed_or_zero(2)) else {
-                    out_of_range.get_or_insert((3, q3_raw));
-                    candidates += 1;
-                    continue;
-                };
+            }
+            for (j, &(cq3, sq3)) in q3_pairs[i][..n3s[i]].iter().enumerate() {
                 let elbow = g.a + g.b * cq3 + g.h3_cross_b * sq3;
                 let (cq2, sq2) = match sp1(&h[1], &elbow, &u_perp) {
                     Some(cs) => cs,
@@ -418,7 +412,43 @@ impl SubproblemSolver {
                         (c, s)
                     }
                 };
-                let q2_raw = atan2(sq2, cq2);
+                (ya[q3_lane(i, j)], xa[q3_lane(i, j)]) = (sq3, cq3);
+                (ya[q2_lane(i, j)], xa[q2_lane(i, j)]) = (sq2, cq2);
+            }
+        }
+        let mut arm_raw = [0.0; ARM_LANES];
+        atan2_n(&ya, &xa, &mut arm_raw);
+
+        let limits = &self.limits;
+        for i in 0..n1 {
+            if let Some(distance_m) = reach_failed[i] {
+                let (na, nb) = (g.a.norm(), g.b.norm());
+                reason.get_or_insert(NoSolution::OutOfReach {
+                    distance_m,
+                    min_m: (na - nb).abs(),
+                    max_m: na + nb,
+                });
+                continue;
+            }
+            // Arm joints are checked against their ranges as soon as they are known (after the reach test,
+            // so that an unreachable pose says so), and the wrist is only solved for arm configurations
+            // that can be used: q3 spans half a turn on the IRB120.
+            let q1_raw = arm_raw[i];
+            let Some(q1) = representative(q1_raw, &limits[0], seed_or_zero(0)) else {
+                out_of_range.get_or_insert((1, q1_raw));
+                candidates += 1;
+                continue;
+            };
+            let (g6_1, gx_1) = turned[i];
+            for (j, &(cq3, sq3)) in q3_pairs[i][..n3s[i]].iter().enumerate() {
+                let q3_raw = arm_raw[q3_lane(i, j)];
+                let Some(q3) = representative(q3_raw, &limits[2], seed_or_zero(2)) else {
+                    out_of_range.get_or_insert((3, q3_raw));
+                    candidates += 1;
+                    continue;
+                };
+                let (sq2, cq2) = (ya[q2_lane(i, j)], xa[q2_lane(i, j)]);
+                let q2_raw = arm_raw[q2_lane(i, j)];
                 let Some(q2) = representative(q2_raw, &limits[1], seed_or_zero(1)) else {
                     out_of_range.get_or_insert((2, q2_raw));
                     candidates += 1;
