@@ -175,6 +175,98 @@ fn hostile_urdfs_give_errors_naming_the_element() {
 }
 
 #[test]
+fn deeply_nested_xml_is_an_error_not_a_stack_overflow() {
+    // 20000 levels overflowed the parser's recursion (a crash, not an error) before the depth scan.
+    let deep = format!(
+        "<robot name=\"x\">\n{}{}</robot>",
+        "<a>".repeat(20_000),
+        "</a>".repeat(20_000)
+    );
+    match Robot::from_urdf_str(&deep, None, None) {
+        Err(e @ Error::Urdf { .. }) => {
+            let m = e.to_string();
+            assert!(
+                m.contains("nested more than 100") && m.contains("line 2"),
+                "{m}"
+            );
+        }
+        other => panic!("expected a URDF error, got {other:?}"),
+    }
+    // The scan skips comments, CDATA and quoted `>`: a real URDF with all of them still loads, and
+    // 100 levels of an unknown element are the parser's business, not the scan's.
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf/twisted.urdf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let noisy = text.replacen(
+        "<link name=\"l1\"",
+        &format!(
+            "<!-- {} --><![CDATA[{}]]><link name=\"l1\" note=\">>\"",
+            "<a>".repeat(500),
+            "<b>".repeat(500)
+        ),
+        1,
+    );
+    assert_ne!(noisy, text);
+    let a = Robot::from_urdf_str(&noisy, None, None).unwrap();
+    let b = Robot::from_urdf_file(&path, None, None).unwrap();
+    let q = Joints::from([0.1, 0.2, -0.3, 0.4, 0.5, -0.6]);
+    assert_eq!(a.forward(&q), b.forward(&q));
+    let hundred = format!(
+        "<robot name=\"x\">{}{}</robot>",
+        "<a>".repeat(99),
+        "</a>".repeat(99)
+    );
+    match Robot::from_urdf_str(&hundred, None, None) {
+        Err(e) => assert!(!e.to_string().contains("nested"), "{e}"),
+        Ok(_) => panic!("a robot without links loaded"),
+    }
+}
+
+#[test]
+fn rings_trailing_content_comments_and_entities_are_read_as_the_parser_reads_them() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf/twisted.urdf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let err =
+        |t: &str, base: Option<&str>, tip: Option<&str>| match Robot::from_urdf_str(t, base, tip) {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!("loaded"),
+        };
+    // The root fixed back under the tip: every link has one parent, and the joints form a ring.
+    let ring = text.replace(
+        "</robot>",
+        "<joint name=\"back\" type=\"fixed\"><parent link=\"tool0\"/><child link=\"world\"/></joint>\n</robot>",
+    );
+    for (base, tip) in [(Some("world"), Some("tool0")), (None, None)] {
+        let m = err(&ring, base, tip);
+        assert!(m.contains("loop"), "{m}");
+    }
+    // Content after the root element was dropped by the parser, not refused.
+    for tail in ["junk", "<robot name=\"second\"/>"] {
+        let m = err(&format!("{text}{tail}"), None, None);
+        assert!(m.contains("after the root element"), "{m}");
+    }
+    assert!(err("<robot name=\"x\"/>", None, None).contains("no <link>"));
+    // A commented-out <inertial> is no inertial: the dynamics names the link (it used to take the
+    // comment for data and call the robot complete).
+    let with = Robot::from_urdf_str(&text, None, None).unwrap();
+    assert!(with.has_inertia());
+    let l2 = text.find("<link name=\"l2\"").unwrap();
+    let (i0, i1) = (
+        l2 + text[l2..].find("<inertial>").unwrap(),
+        l2 + text[l2..].find("</inertial>").unwrap() + "</inertial>".len(),
+    );
+    let commented = format!("{}<!--{}-->{}", &text[..i0], &text[i0..i1], &text[i1..]);
+    let r = Robot::from_urdf_str(&commented, None, None).unwrap();
+    assert!(!r.has_inertia());
+    // An entity in a link's name is the character it stands for.
+    let amp = text.replace("\"l2\"", "\"l&amp;2\"");
+    assert_ne!(amp, text);
+    let r = Robot::from_urdf_str(&amp, None, None).unwrap();
+    assert!(r.has_inertia());
+}
+
+#[test]
 fn base_and_tip_choices() {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf/twisted.urdf");

@@ -8,7 +8,7 @@
 //!   into its flange, elsewhere into the next joint's origin); `revolute` and `continuous` joints are
 //!   the axes. `prismatic`, `floating`, `planar`, `spherical` or mimic joints in the chain are errors.
 //! - Limits and speeds (and efforts, accelerations and jerks where given) come from `<limit>` in SI. A
-//!   `continuous` joint gets the range `[-2 pi, 2 pi]` ([`CONTINUOUS_RANGE_RAD`]).
+//!   `continuous` joint gets the range `[-4 pi, 4 pi]` ([`CONTINUOUS_RANGE_RAD`]).
 //! - `<inertial>` (mass, origin xyz/rpy, tensor about the centre of mass) of each moving link, and of
 //!   every link fixed to it, feeds the dynamics; a moving link without `<inertial>` leaves the robot
 //!   without inertia, and the dynamics then names the link.
@@ -26,8 +26,8 @@ use crate::dynamics::model::{DynamicParams, RigidBody};
 use crate::error::{Error, Result};
 use crate::math::{DOF, Mat3, Pose, Real, Vec3};
 
-/// The range given to a `continuous` joint (URDF: unlimited) [rad]: two turns, so that a path may
-/// cross +-pi on it.
+/// The half-range given to a `continuous` joint (URDF: unlimited) [rad]: two turns each way
+/// (`[-4 pi, 4 pi]`), so that a path may cross +-pi, and wind on, without meeting a limit.
 pub const CONTINUOUS_RANGE_RAD: Real = 2.0 * std::f64::consts::TAU;
 
 /// Largest URDF text read [bytes] (64 MiB): the importer holds the whole document.
@@ -40,6 +40,70 @@ fn line_at(text: &str, at: usize) -> usize {
         .filter(|&&b| b == b'\n')
         .count()
         + 1
+}
+
+/// Line numbers of byte offsets by binary search over the line starts: the index looks up a line per
+/// element, and counting from the start each time made a 10 000-link file take 21 s.
+struct Lines(Vec<usize>);
+
+impl Lines {
+    fn new(text: &str) -> Lines {
+        let mut starts = vec![0];
+        starts.extend(
+            text.bytes()
+                .enumerate()
+                .filter(|&(_, b)| b == b'\n')
+                .map(|(i, _)| i + 1),
+        );
+        Lines(starts)
+    }
+
+    /// The 1-based line of byte offset `at`.
+    fn of(&self, at: usize) -> usize {
+        self.0.partition_point(|&s| s <= at)
+    }
+}
+
+/// `text` with the insides of comments and CDATA sections blanked (newlines kept), so that the text
+/// scans (element lines, `<inertial>` presence, xacro markup) see the same elements as the parser:
+/// a commented-out `<inertial>` is not an inertial, and a comment naming a joint is not the joint.
+fn without_comments(text: &str) -> String {
+    let mut out = text.as_bytes().to_vec();
+    let mut from = 0;
+    loop {
+        let rest = &text[from..];
+        let Some((at, open, close)) = [("<!--", "-->"), ("<![CDATA[", "]]>")]
+            .iter()
+            .filter_map(|&(o, c)| rest.find(o).map(|i| (from + i, o, c)))
+            .min_by_key(|&(i, _, _)| i)
+        else {
+            break;
+        };
+        let end = text[at + open.len()..]
+            .find(close)
+            .map_or(text.len(), |e| at + open.len() + e + close.len());
+        for b in &mut out[at..end] {
+            if *b != b'\n' {
+                *b = b' ';
+            }
+        }
+        from = end;
+    }
+    // Only whole comments were blanked, and with ASCII spaces: still UTF-8.
+    String::from_utf8(out).unwrap_or_else(|_| text.to_string())
+}
+
+/// An attribute value with XML's predefined entities replaced, as the parser reads it.
+fn unescape(v: &str) -> std::borrow::Cow<'_, str> {
+    if !v.contains('&') {
+        return v.into();
+    }
+    v.replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&apos;", "'")
+        .replace("&amp;", "&")
+        .into()
 }
 
 /// The start tags `<tag ...>` of `text` with their byte offsets and the text of the tag.
@@ -89,13 +153,15 @@ struct TextIndex {
 }
 
 impl TextIndex {
+    /// The index of `text`, given with its comments blanked ([`without_comments`]).
     fn new(text: &str) -> TextIndex {
+        let lines = Lines::new(text);
         let mut joint_lines = HashMap::new();
         for (at, tag) in start_tags(text, "joint") {
             if let Some(n) = attribute(tag, "name") {
                 joint_lines
-                    .entry(n.to_string())
-                    .or_insert(line_at(text, at));
+                    .entry(unescape(n).into_owned())
+                    .or_insert(lines.of(at));
             }
         }
         let mut link_lines = HashMap::new();
@@ -104,7 +170,8 @@ impl TextIndex {
             let Some(n) = attribute(tag, "name") else {
                 continue;
             };
-            link_lines.entry(n.to_string()).or_insert(line_at(text, at));
+            let n = unescape(n);
+            link_lines.entry(n.to_string()).or_insert(lines.of(at));
             if tag.ends_with("/>") {
                 continue;
             }
@@ -155,6 +222,92 @@ fn xacro_line(text: &str) -> Option<usize> {
         .filter_map(|m| text.find(m))
         .min()
         .map(|at| line_at(text, at))
+}
+
+/// Deepest element nesting a URDF may have. URDFs are flat (`robot > link > visual > geometry >
+/// mesh` is five levels; vendor extensions add a few); the parser recurses once per level, so a
+/// hostile file nested tens of thousands deep would overflow the stack instead of failing cleanly.
+pub const MAX_URDF_DEPTH: usize = 100;
+
+/// A structural fault the parser does not report cleanly, found by a scan of the tags alone
+/// (comments, CDATA, processing instructions, declarations and quoted attribute values are skipped;
+/// a malformed rest is left to the parser): the byte offset and what is wrong. An element that opens
+/// deeper than [`MAX_URDF_DEPTH`] would overflow the parser's stack; an element or text after the
+/// root element closes is silently dropped by it.
+fn structure_fault(text: &str) -> Option<(usize, String)> {
+    let b = text.as_bytes();
+    let skip_to = |from: usize, end: &str| {
+        text[from..]
+            .find(end)
+            .map_or(b.len(), |k| from + k + end.len())
+    };
+    let mut depth = 0usize;
+    let mut root_closed = false;
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] != b'<' {
+            if root_closed && !b[i].is_ascii_whitespace() {
+                return Some((
+                    i,
+                    "text after the root element (it ends the document)".into(),
+                ));
+            }
+            i += 1;
+            continue;
+        }
+        let rest = &b[i..];
+        if rest.starts_with(b"<!--") {
+            i = skip_to(i + 4, "-->");
+        } else if rest.starts_with(b"<![CDATA[") {
+            i = skip_to(i + 9, "]]>");
+        } else if rest.starts_with(b"<?") {
+            i = skip_to(i + 2, "?>");
+        } else if rest.starts_with(b"<!") {
+            i = skip_to(i + 2, ">");
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            root_closed |= depth == 0;
+            i = skip_to(i + 2, ">");
+        } else {
+            // An opening tag: find its end outside quoted attribute values.
+            let start = i;
+            if root_closed {
+                return Some((
+                    start,
+                    "a second top-level element after the root element (one <robot> per file)"
+                        .into(),
+                ));
+            }
+            let mut quote = None;
+            i += 1;
+            while i < b.len() {
+                match (quote, b[i]) {
+                    (None, b'"' | b'\'') => quote = Some(b[i]),
+                    (Some(q), c) if c == q => quote = None,
+                    (None, b'>') => break,
+                    _ => {}
+                }
+                i += 1;
+            }
+            if i < b.len() && b[i - 1] != b'/' {
+                depth += 1;
+                if depth > MAX_URDF_DEPTH {
+                    return Some((
+                        start,
+                        format!(
+                            "elements are nested more than {MAX_URDF_DEPTH} levels deep (a URDF \
+                             needs a few)"
+                        ),
+                    ));
+                }
+            } else if i < b.len() && depth == 0 {
+                // A self-closed root (`<robot/>`).
+                root_closed = true;
+            }
+            i += 1;
+        }
+    }
+    None
 }
 
 /// A pose from URDF `xyz` and `rpy` (fixed-axis roll, pitch, yaw: `Rz(y) Ry(p) Rx(r)`).
@@ -267,14 +420,18 @@ pub fn read_chain(
             ),
         ));
     }
-    if let Some(line) = xacro_line(text) {
+    let masked = without_comments(text);
+    if let Some(line) = xacro_line(&masked) {
         return Err(document_err(
             Some(line),
             "contains xacro markup; run xacro first (`xacro robot.urdf.xacro > robot.urdf`) and \
              load its output",
         ));
     }
-    let index = TextIndex::new(text);
+    if let Some((at, reason)) = structure_fault(text) {
+        return Err(document_err(Some(line_at(text, at)), reason));
+    }
+    let index = TextIndex::new(&masked);
     let doc = urdf_rs::read_from_string(text).map_err(|e| {
         let msg = e.to_string().replace('\n', " ");
         document_err(None, format!("malformed URDF: {msg}"))
@@ -313,6 +470,30 @@ pub fn read_chain(
             ));
         }
         children.entry(j.parent.link.as_str()).or_default().push(j);
+    }
+    if doc.links.is_empty() {
+        return Err(document_err(None, "defines no <link> elements"));
+    }
+    // A ring of joints gives each of its links one parent, which the check above lets through: walk
+    // up from every link and look for a link met twice on the same walk.
+    let mut done: HashSet<&str> = HashSet::new();
+    for l in &doc.links {
+        let mut walk: HashSet<&str> = HashSet::new();
+        let mut at = l.name.as_str();
+        while !done.contains(at) {
+            if !walk.insert(at) {
+                return Err(index.link_err(
+                    at,
+                    "",
+                    "is its own ancestor: the joints form a loop, not a tree",
+                ));
+            }
+            match parent_joint.get(at) {
+                Some(j) => at = j.parent.link.as_str(),
+                None => break,
+            }
+        }
+        done.extend(walk);
     }
 
     // The base link.
@@ -551,6 +732,15 @@ pub fn read_chain(
             for (attr, v) in [("lower", l.lower), ("upper", l.upper)] {
                 if !v.is_finite() {
                     return Err(lim_err(attr, format!("must be finite, got {v}")));
+                }
+                if v.abs() > super::MAX_RANGE_RAD {
+                    return Err(lim_err(
+                        attr,
+                        format!(
+                            "{v:e} rad is beyond +-{:.1} rad, the widest range a joint may have",
+                            super::MAX_RANGE_RAD
+                        ),
+                    ));
                 }
             }
             if l.lower > l.upper {
