@@ -188,6 +188,9 @@ NAN_JERK[1] = np.nan
     ({"qd_max": np.zeros(6)}, r"^qd_max\[0\]: must be finite and positive, got 0$"),
     ({"qdd_max": NEG}, r"^qdd_max\[2\]: must be finite and positive, got -1$"),
     ({"qddd_max": NAN_JERK}, r"^qddd_max\[1\]: must be finite and positive, got NaN$"),
+    # Finite but absurd: 1e154 underflowed the speed rows ("infeasible"), 1e-300 overflowed the samples.
+    ({"qd_max": np.full(6, 1e154)}, r"^qd_max\[0\]: 1e154 is outside 1e-9 to 1e9 \(SI units\); a limit "),
+    ({"qdd_max": np.full(6, 1e-300)}, r"^qdd_max\[0\]: 1e-300 is outside 1e-9 to 1e9 "),
     ({"qddd_max": QDDD_MAX[None]}, r"^qddd_max: expected shape \(6,\), got \(1, 6\)$"),
     ({"sd_start": 50.0}, r"^infeasible at path parameter s = 0: the start path speed sd_start = 50 "),
     ({"sd_end": 60.0}, r"^infeasible at path parameter s = 4: the end path speed sd_end = 60 "),

@@ -365,6 +365,40 @@ fn unreachable_and_non_finite_poses_give_no_solution_and_a_reason() {
 }
 
 #[test]
+fn poses_far_beyond_reach_have_no_solution_on_every_preset() {
+    // Above about 1e154 m the squares in the shoulder equation overflowed; the analytic solvers
+    // then returned "solutions" whose FK was near the robot (ur5e: 144 of them for one pose).
+    for name in Robot::preset_names() {
+        let robot = Robot::preset(name).unwrap();
+        let rot = robot
+            .forward(&Joints::from([0.1, 0.2, 0.3, 0.4, 0.5, 0.6]))
+            .rotation;
+        for x in [1e3, 1e10, 1e155, 1e200, 1e300, f64::MAX] {
+            for t in [
+                Translation3::new(x, 0.0, 0.0),
+                Translation3::new(0.0, -x, 0.3),
+                Translation3::new(0.0, 0.0, x),
+            ] {
+                let r = robot.inverse(&Isometry3::from_parts(t, rot));
+                assert!(r.is_empty(), "{name}: {} solutions at {t:?}", r.len());
+                let why = r.why_none().unwrap();
+                assert!(
+                    matches!(
+                        why,
+                        burnish::NoSolution::OutOfReach { .. }
+                            | burnish::NoSolution::LateralOffset { .. }
+                            | burnish::NoSolution::NotConverged { .. }
+                    ),
+                    "{name}: {why:?}"
+                );
+                // The message stays short: no three-hundred-digit millimetres.
+                assert!(why.to_string().len() < 120, "{name}: {why}");
+            }
+        }
+    }
+}
+
+#[test]
 fn other_limits_change_the_in_range_solutions_and_are_checked() {
     let robot = Robot::irb120();
     let q = Joints::from([0.3, 0.4, -0.2, 1.0, 0.7, -0.5]);

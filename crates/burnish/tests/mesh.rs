@@ -121,6 +121,21 @@ fn closest_points_and_distances_agree_with_trimesh_proximity() {
 }
 
 #[test]
+fn far_query_points_are_refused_not_a_panic() {
+    // parry3d's traversal panicked once the squared distances overflowed (about 1.3e154 m).
+    let mesh = load(&cases()[0]);
+    for x in [1e150, 1e155, 1e300, f64::INFINITY, f64::NAN] {
+        let p = Vec3::new(x, 0.0, 0.0);
+        assert!(mesh.closest_point(&p).is_none(), "{x}");
+        assert_eq!(mesh.distance(&p), f64::INFINITY, "{x}");
+        assert!(mesh.cast_ray(&p, &Vec3::new(-1.0, 0.0, 0.0), 1.0).is_none());
+    }
+    // Far but within the bound: an answer, about as far as the point.
+    let c = mesh.closest_point(&Vec3::new(1e90, 0.0, 0.0)).unwrap();
+    assert!((c.distance / 1e90 - 1.0).abs() < 1e-9);
+}
+
+#[test]
 fn sections_match_trimesh_mesh_multiplane() {
     for case in cases() {
         let mesh = load(&case);

@@ -415,6 +415,28 @@ fn bounded_least_squares_matches_scipy_bvls() {
     }
 }
 
+#[test]
+fn a_footprint_wider_than_the_grid_by_any_factor_is_simulated() {
+    // sigma 1e17 m: the scratch row's length saturated to usize::MAX and `+ 3` wrapped it to 2, so
+    // the sub-step indexing panicked. Now the row is capped at the grid and the removal is the
+    // footprint's flat top: the same everywhere on the grid.
+    let grid = small_grid();
+    let traj = line(0.0, 0.012, 0.005, 0.01, 1e-4);
+    for sigma in [1e3, 1e17, 1e200] {
+        let tool = Tool::gaussian(sigma, 1e-6).unwrap();
+        let map = simulate_plane(&grid, &tool, &traj, &SimOptions::default()).unwrap();
+        let (lo, hi) = map
+            .depth
+            .iter()
+            .fold((Real::MAX, Real::MIN), |(a, b), &d| (a.min(d), b.max(d)));
+        assert!(lo.is_finite() && hi.is_finite(), "sigma {sigma}");
+        assert!(
+            hi - lo <= 1e-9 * hi.abs().max(1e-300),
+            "sigma {sigma}: {lo} to {hi}"
+        );
+    }
+}
+
 fn gaussian_tool() -> Tool {
     Tool::gaussian(1e-3, 1e-6).unwrap()
 }

@@ -103,6 +103,21 @@ pub enum NoSolution {
     },
 }
 
+/// A length [m] in millimetres for messages: one decimal, or in exponent form beyond a kilometre
+/// (a pose a googol of metres away would otherwise print three hundred digits).
+struct Mm(Real);
+
+impl fmt::Display for Mm {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mm = self.0 * 1e3;
+        if mm.abs() < 1e6 {
+            write!(f, "{mm:.1}")
+        } else {
+            write!(f, "{mm:.3e}")
+        }
+    }
+}
+
 impl fmt::Display for NoSolution {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
@@ -112,16 +127,16 @@ impl fmt::Display for NoSolution {
                 max_m,
             } => write!(
                 f,
-                "wrist centre {:.1} mm from the shoulder axis, reachable {:.1}..{:.1} mm",
-                distance_m * 1e3,
-                min_m * 1e3,
-                max_m * 1e3
+                "wrist centre {} mm from the shoulder axis, reachable {}..{} mm",
+                Mm(distance_m),
+                Mm(min_m),
+                Mm(max_m)
             ),
             NoSolution::LateralOffset { offset_m, max_m } => write!(
                 f,
-                "wrist centre needs a lateral offset of {:.1} mm, at most {:.1} mm possible",
-                offset_m * 1e3,
-                max_m * 1e3
+                "wrist centre needs a lateral offset of {} mm, at most {} mm possible",
+                Mm(offset_m),
+                Mm(max_m)
             ),
             NoSolution::Orientation => write!(f, "the wrist cannot reach the tool orientation"),
             NoSolution::OutsideRanges {

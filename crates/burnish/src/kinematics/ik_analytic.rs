@@ -223,6 +223,22 @@ impl IkGeometry {
     }
 }
 
+/// A TCP farther than this from the base origin is out of every arm's reach [m]. The solvers reject
+/// it before any arithmetic: squares of coordinates beyond about 1e154 m overflow, and an infinite
+/// radius made the shoulder equation return a "root" (0, 0) and with it solutions of a pose a
+/// googol of metres away.
+pub(crate) const FAR_M: Real = 1e9;
+
+/// The Euclidean norm without overflow for huge components (for messages about far poses).
+pub(crate) fn stable_norm(v: &Vec3) -> Real {
+    let m = v.amax();
+    if m > 0.0 && m.is_finite() {
+        m * (v / m).norm()
+    } else {
+        m
+    }
+}
+
 /// Cosine and sine of the angle that turns `from` into `to` about the unit axis `k` (subproblem 1),
 /// or `None` when either vector is (nearly) on the axis.
 #[inline(always)]
@@ -303,6 +319,15 @@ impl SubproblemSolver {
         let pt = pose.translation.vector;
         if !(rt.iter().all(|x| x.is_finite()) && pt.iter().all(|x| x.is_finite())) {
             out.none = Some(NoSolution::NonFinite);
+            return out;
+        }
+        if !(pt.amax() < FAR_M) {
+            let (na, nb) = (g.a.norm(), g.b.norm());
+            out.none = Some(NoSolution::OutOfReach {
+                distance_m: stable_norm(&(pt - g.p[1])),
+                min_m: (na - nb).abs(),
+                max_m: na + nb,
+            });
             return out;
         }
         let seed_or_zero = |i: usize| seed.map_or(0.0, |s| s[i]);

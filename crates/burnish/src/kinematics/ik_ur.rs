@@ -19,7 +19,8 @@ use crate::error::{Error, Result};
 use crate::kinematics::forward::Kinematics;
 use crate::kinematics::ik::{IkSolutions, IkSolver, MAX_SOLUTIONS, NoSolution, SolverKind};
 use crate::kinematics::ik_analytic::{
-    DEGENERATE_TOL, NEAR_DOUBLE_ROOT, NOT_PARALLEL_MIN, PARALLEL_TOL, harmonic_roots, sp1,
+    DEGENERATE_TOL, FAR_M, NEAR_DOUBLE_ROOT, NOT_PARALLEL_MIN, PARALLEL_TOL, harmonic_roots, sp1,
+    stable_norm,
 };
 use crate::math::{
     DOF, GEOMETRY_TOL, Joints, Mat3, Pose, Real, Vec3, atan2_slice, rotate_vector, rotation_about,
@@ -172,6 +173,15 @@ impl IkSolver for UrSolver {
         let pt = pose.translation.vector;
         if !(rt.iter().all(|x| x.is_finite()) && pt.iter().all(|x| x.is_finite())) {
             out.none = Some(NoSolution::NonFinite);
+            return out;
+        }
+        if !(pt.amax() < FAR_M) {
+            let (na, nb) = (self.a.norm(), self.b.norm());
+            out.none = Some(NoSolution::OutOfReach {
+                distance_m: stable_norm(&(pt - p[1])),
+                min_m: (na - nb).abs(),
+                max_m: na + nb,
+            });
             return out;
         }
         let seed_or_zero = |i: usize| seed.map_or(0.0, |s| s[i]);

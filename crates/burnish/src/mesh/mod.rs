@@ -68,6 +68,15 @@ pub const MAX_PART_SIZE_M: Real = 20.0;
 pub const MIN_PART_SIZE_M: Real = 1e-4;
 /// A triangle whose area is below this fraction of the bounding box diagonal squared is degenerate [-].
 pub const DEGENERATE_AREA_RATIO: Real = 1e-14;
+/// Largest coordinate of a query point [m] (closest point, distance, ray origin). Parts are at most
+/// [`MAX_PART_SIZE_M`] across; beyond about 1e154 m the squared distances of the BVH query overflow
+/// and parry3d's traversal finds no candidate (it panicked), so far points are refused first.
+pub const MAX_QUERY_M: Real = 1e100;
+
+/// Every coordinate of `p` finite and within [`MAX_QUERY_M`] (NaN fails, which `amax` would skip).
+fn queryable(p: &Vec3) -> bool {
+    p.iter().all(|x| x.abs() < MAX_QUERY_M)
+}
 
 /// How a mesh file becomes a mesh in the workpiece frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -464,8 +473,12 @@ impl Mesh {
             .as_ref()
     }
 
-    /// The closest point of the mesh to `p` [m] (parry3d's BVH query).
+    /// The closest point of the mesh to `p` [m] (parry3d's BVH query); `None` for a mesh without
+    /// usable triangles, or for `p` not finite or beyond [`MAX_QUERY_M`] in a coordinate.
     pub fn closest_point(&self, p: &Vec3) -> Option<Closest> {
+        if !queryable(p) {
+            return None;
+        }
         let shape = self.shape()?;
         let (triangle, proj) =
             CompositeShapeRef(shape).project_local_point(&Point3::from(*p), false);
@@ -479,8 +492,12 @@ impl Mesh {
         })
     }
 
-    /// Distance from `p` to the mesh [m].
+    /// Distance from `p` to the mesh [m]; infinite for a mesh without usable triangles, or for `p`
+    /// not finite or beyond [`MAX_QUERY_M`] in a coordinate.
     pub fn distance(&self, p: &Vec3) -> Real {
+        if !queryable(p) {
+            return Real::INFINITY;
+        }
         self.shape().map_or(Real::INFINITY, |s| {
             s.distance_to_local_point(&Point3::from(*p), false)
         })
@@ -488,6 +505,9 @@ impl Mesh {
 
     /// The first hit of the ray `origin + t dir` (`dir` unit, `0 <= t <= max_distance` [m]).
     pub fn cast_ray(&self, origin: &Vec3, dir: &Vec3, max_distance: Real) -> Option<RayHit> {
+        if !(queryable(origin) && queryable(dir)) {
+            return None;
+        }
         let shape = self.shape()?;
         let ray = Ray::new(Point3::from(*origin), *dir);
         let hit = shape.cast_local_ray_and_get_normal(&ray, max_distance, false)?;

@@ -310,7 +310,14 @@ impl<'a, M: RemovalModel + ?Sized> PlaneSweep<'a, M> {
             return;
         }
         let (h, nx) = (self.grid.spacing(), self.grid.nx());
-        let mut ex = vec![0.0; ((2.0 * self.radius / h) as usize + 3).min(nx + 1)];
+        // Saturating: a footprint wider than usize::MAX cells (sigma 1e20 mm) must still be capped at
+        // the grid, not wrap to a tiny buffer.
+        let mut ex = vec![
+            0.0;
+            ((2.0 * self.radius / h) as usize)
+                .saturating_add(3)
+                .min(nx + 1)
+        ];
         let mut run = RowRun {
             cy: Real::NAN,
             lo: usize::MAX,
@@ -396,8 +403,12 @@ impl<M: RemovalModel + ?Sized> Sweep for PlaneSweep<'_, M> {
             .enumerate()
             .for_each(|(c, slice)| {
                 let h = self.grid.spacing();
-                let mut ex =
-                    vec![0.0; ((2.0 * self.radius / h) as usize + 3).min(self.grid.nx() + 1)];
+                let mut ex = vec![
+                    0.0;
+                    ((2.0 * self.radius / h) as usize)
+                        .saturating_add(3)
+                        .min(self.grid.nx() + 1)
+                ];
                 let ylim = (self.grid.y(0), self.grid.y(ny - 1));
                 for (o, v) in slice.iter_mut().enumerate() {
                     let k = c * chunk + o;

@@ -89,6 +89,11 @@ const AUTO_START_POINTS: usize = 1000;
 /// relative: with the first-order convergence of the discretisation the finer grid is then within
 /// about this much of the optimum [-].
 const AUTO_REL_CHANGE: Real = 4e-4;
+/// The range a limit may take, in SI units (rad/s, rad/s², rad/s³, N m, m/s). The rows square the
+/// path derivatives over the limits: a speed limit of 1e154 rad/s underflowed its row to zero and the
+/// solve answered "infeasible"; 1e-300 asked for 1e153 certificate samples. Real limits are many
+/// orders inside, and 1e9 never binds.
+pub const LIMIT_RANGE: (Real, Real) = (1e-9, 1e9);
 /// A point is in a slowdown zone when its speed is below the reference by more than this, relative.
 pub const SLOWDOWN_REL: Real = 1e-3;
 
@@ -181,7 +186,7 @@ impl Limits {
         self
     }
 
-    /// Every limit finite and positive, named in the error.
+    /// Every limit finite and positive, and within [`LIMIT_RANGE`], named in the error.
     ///
     /// # Errors
     /// [`Error::InvalidInput`] naming the limit and joint.
@@ -195,6 +200,16 @@ impl Limits {
                             format!("must be finite and positive, got {}", v[j]),
                         ));
                     }
+                    if !(LIMIT_RANGE.0..=LIMIT_RANGE.1).contains(&v[j]) {
+                        return Err(Error::invalid(
+                            format!("limits.{name}[{j}]"),
+                            format!(
+                                "{:e} is outside {:e} to {:e} (SI units); a limit that should \
+                                 not bind can be {:e}",
+                                v[j], LIMIT_RANGE.0, LIMIT_RANGE.1, LIMIT_RANGE.1
+                            ),
+                        ));
+                    }
                 }
             }
             Ok(())
@@ -204,11 +219,14 @@ impl Limits {
         check("qddd_max", &self.qddd_max)?;
         check("tau_max", &self.tau_max)?;
         if let Some(v) = self.tcp_speed_max
-            && !(v.is_finite() && v > 0.0)
+            && !(v.is_finite() && (LIMIT_RANGE.0..=LIMIT_RANGE.1).contains(&v))
         {
             return Err(Error::invalid(
                 "limits.tcp_speed_max",
-                format!("must be finite and positive, got {v}"),
+                format!(
+                    "must be finite and within {:e} to {:e} m/s, got {v:e}",
+                    LIMIT_RANGE.0, LIMIT_RANGE.1
+                ),
             ));
         }
         if self.qddd_max.is_some() && self.qdd_max.is_none() {
