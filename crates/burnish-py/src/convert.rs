@@ -18,8 +18,53 @@ create_exception!(
      and the value)."
 );
 
-/// Any array-like of numbers, as float64 (NumPy converts lists, integers, float32).
-pub type Array<'py> = PyArrayLike<'py, f64, IxDyn, AllowTypeChange>;
+/// Any array-like of real numbers, as float64 (NumPy converts lists, integers, float32). Complex
+/// input is a `TypeError`: NumPy's cast would keep the real part with only a warning, and a spline
+/// of complex values, or a joint angle of `1j`, would silently be something else.
+pub struct Array<'py>(PyArrayLike<'py, f64, IxDyn, AllowTypeChange>);
+
+impl<'py> std::ops::Deref for Array<'py> {
+    type Target = PyArrayLike<'py, f64, IxDyn, AllowTypeChange>;
+    fn deref(&self) -> &Self::Target {
+        &self.0
+    }
+}
+
+fn complex_error() -> PyErr {
+    pyo3::exceptions::PyTypeError::new_err(
+        "complex values are not supported (pass the real part, e.g. np.real(x), if that is meant)",
+    )
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Array<'py> {
+    type Error = PyErr;
+
+    fn extract(ob: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        use numpy::{PyArrayDescrMethods, PyUntypedArray, dtype};
+        if ob.is_none() {
+            return Err(pyo3::exceptions::PyTypeError::new_err(
+                "expected an array of numbers, got None",
+            ));
+        }
+        let py = ob.py();
+        // float64 arrays, the common case, go straight through.
+        if let Ok(a) = ob.cast::<PyUntypedArray>() {
+            if a.dtype().is_equiv_to(&dtype::<f64>(py)) {
+                return Ok(Array(ob.extract()?));
+            }
+            if a.dtype().kind() == b'c' {
+                return Err(complex_error());
+            }
+            return Ok(Array(ob.extract()?));
+        }
+        // Lists, tuples and scalars: let NumPy find their type first.
+        let a = py.import("numpy")?.call_method1("asarray", (ob,))?;
+        if a.cast::<PyUntypedArray>()?.dtype().kind() == b'c' {
+            return Err(complex_error());
+        }
+        Ok(Array(a.extract()?))
+    }
+}
 
 /// A library error as `BurnishError`.
 pub fn err(e: burnish::Error) -> PyErr {
@@ -102,6 +147,13 @@ pub fn check_finite(name: &str, data: &[f64], per: usize) -> PyResult<()> {
         return Ok(());
     }
     let k = data.iter().position(|v| !v.is_finite()).unwrap_or(0);
+    if data.len() <= per {
+        // One item: its entry is the index (`q[2]`), not item 0's entry 2.
+        return Err(invalid(
+            &format!("{name}[{k}]"),
+            format!("is not finite ({})", data[k]),
+        ));
+    }
     Err(invalid(
         &format!("{name}[{}]", k / per.max(1)),
         format!("entry {} is not finite ({})", k % per.max(1), data[k]),
@@ -123,10 +175,25 @@ pub const PARALLEL_MIN: usize = 4096;
 /// A Python value as JSON, for the library's serde-typed requests: `None`, `bool`, `int`, `float`,
 /// `str`, `os.PathLike` (as its path), dicts with string keys, lists, tuples, NumPy arrays and NumPy
 /// scalars. `path` names the value in errors (`tool.sigma_mm`). Non-finite floats are refused here:
-/// JSON cannot hold them.
+/// JSON cannot hold them; so are values nested deeper than [`MAX_JSON_DEPTH`].
 pub fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value> {
+    to_json_at(obj, path, 0)
+}
+
+/// Deepest nesting of lists and dicts [`to_json`] converts. The requests nest a few levels; the
+/// conversion recurses once per level, and a list nested 20 000 deep (or one that contains itself)
+/// overflowed the stack and killed the interpreter. serde_json's own parser stops at 128.
+pub const MAX_JSON_DEPTH: usize = 64;
+
+fn to_json_at(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<serde_json::Value> {
     use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
     use serde_json::Value;
+    if depth > MAX_JSON_DEPTH {
+        return Err(invalid(
+            path,
+            format!("nests lists or dicts more than {MAX_JSON_DEPTH} levels deep"),
+        ));
+    }
     if obj.is_none() {
         return Ok(Value::Null);
     }
@@ -158,27 +225,27 @@ pub fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value
                 .extract()
                 .map_err(|_| invalid(path, format!("keys must be strings, got {k}")))?;
             let sub = join(path, &key);
-            map.insert(key, to_json(&v, &sub)?);
+            map.insert(key, to_json_at(&v, &sub, depth + 1)?);
         }
         return Ok(Value::Object(map));
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let mut out = Vec::new();
         for (i, v) in obj.try_iter()?.enumerate() {
-            out.push(to_json(&v?, &format!("{path}[{i}]"))?);
+            out.push(to_json_at(&v?, &format!("{path}[{i}]"), depth + 1)?);
         }
         return Ok(Value::Array(out));
     }
     let py = obj.py();
     let numpy = py.import("numpy")?;
     if obj.is_instance(&numpy.getattr("ndarray")?)? {
-        return to_json(&obj.call_method0("tolist")?, path);
+        return to_json_at(&obj.call_method0("tolist")?, path, depth);
     }
     if obj.is_instance(&numpy.getattr("generic")?)? {
-        return to_json(&obj.call_method0("item")?, path);
+        return to_json_at(&obj.call_method0("item")?, path, depth);
     }
     if let Ok(p) = py.import("os")?.call_method1("fspath", (obj,)) {
-        return to_json(&p, path);
+        return to_json_at(&p, path, depth);
     }
     Err(invalid(
         path,

@@ -157,6 +157,20 @@ impl Mesh {
         let b = batch(&points, "points", &[3])?;
         let n = b.count;
         let data: &[f64] = &b.data;
+        if let Some(k) = data
+            .iter()
+            .position(|x| !(x.abs() < burnish::mesh::MAX_QUERY_M))
+        {
+            return Err(invalid(
+                &format!("points[{}]", k / 3),
+                format!(
+                    "coordinate {} is {:e} m, beyond the {:e} m a query accepts",
+                    k % 3,
+                    data[k],
+                    burnish::mesh::MAX_QUERY_M
+                ),
+            ));
+        }
         let mesh = &self.mesh;
         let found = py.detach(|| {
             let mut p = vec![0.0; 3 * n];

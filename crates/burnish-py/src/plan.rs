@@ -181,7 +181,14 @@ impl Plan {
         };
         let written = py
             .detach(|| burnish_report::write_plan(&self.plan, &out_dir, &options))
-            .map_err(err)?;
+            // The library's advice names the CLI's flags; here they are arguments.
+            .map_err(|e| {
+                crate::convert::BurnishError::new_err(
+                    e.to_string()
+                        .replace("pass --force", "pass force=True")
+                        .replace("--allow-violations", "allow_violations=True"),
+                )
+            })?;
         Ok(written
             .files
             .iter()

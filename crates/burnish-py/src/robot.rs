@@ -416,8 +416,10 @@ impl Robot {
         )
     }
 
-    /// The joint-space mass matrix M(q) [kg m^2], symmetric positive definite: ``q`` (6,) gives
-    /// (6, 6), (N, 6) gives (N, 6, 6).
+    /// The joint-space mass matrix M(q) [kg m^2], symmetric, positive semi-definite (definite when
+    /// every joint moves some inertia; the ur5e preset's link 6 has a mass on its axis but no
+    /// published inertia tensor, so its row and column are zero): ``q`` (6,) gives (6, 6), (N, 6)
+    /// gives (N, 6, 6).
     fn mass_matrix<'py>(
         &self,
         py: Python<'py>,
@@ -520,6 +522,23 @@ impl Robot {
             }
             out
         });
+        // Finite inputs can still overflow (qd = 1e200 squares past f64): an error, as in the CLI,
+        // not an array of NaN.
+        if let Some(i) = out.iter().position(|x| !x.is_finite()) {
+            let k = i / per_out;
+            let at = if count == 1 {
+                String::new()
+            } else {
+                format!(" of configuration {k}")
+            };
+            return Err(invalid(
+                "dynamics",
+                format!(
+                    "the result{at} is {} (the inputs overflow the computation)",
+                    out[i]
+                ),
+            ));
+        }
         to_array(py, out, &shape)
     }
 }

@@ -7,7 +7,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PySequence, PyString};
 use rayon::prelude::*;
 
-use crate::convert::{Array, PARALLEL_MIN, err, invalid, shape_text, to_array, values};
+use crate::convert::{
+    Array, BurnishError, PARALLEL_MIN, err, invalid, shape_text, to_array, values,
+};
 
 /// An interpolating B-spline of degree ``k`` (3, 5 or 7), as SciPy's ``BSpline``: knots ``t``
 /// (shape (nt + k + 1,)), coefficients ``c`` (shape (nt,) + the trailing shape of ``y``).
@@ -237,6 +239,31 @@ fn conditions(bc: &Bound<'_, PyAny>, dim: usize) -> PyResult<EndConditions> {
 /// - ``check_finite``: accepted for compatibility; the input is always checked.
 ///
 /// Raises ``BurnishError`` (a ``ValueError``) with the reason, naming the input.
+/// A library message about `make_interp` in the names of this function's arguments: the library's
+/// times `t` are `x` here (`t` is SciPy's knot vector), its `degree` is `k`, its `start` and `end`
+/// conditions are the two sides of `bc_type`, and its channel count comes from `y`.
+fn scipy_names(m: &str) -> String {
+    for (lib, ours) in [
+        ("t: ", "x: "),
+        ("degree: ", "k: "),
+        ("start[", "bc_type[0]["),
+        ("end[", "bc_type[1]["),
+        ("start: ", "bc_type[0]: "),
+        ("end: ", "bc_type[1]: "),
+        ("dim: ", "y: "),
+    ] {
+        if let Some(rest) = m.strip_prefix(lib) {
+            let rest = if lib == "t: " {
+                rest.replace("t[", "x[")
+            } else {
+                rest.to_string()
+            };
+            return format!("{ours}{rest}");
+        }
+    }
+    m.to_string()
+}
+
 #[pyfunction]
 #[pyo3(signature = (x, y, k=3, t=None, bc_type=None, axis=0, check_finite=true))]
 pub fn make_interp_spline<'py>(
@@ -299,7 +326,7 @@ pub fn make_interp_spline<'py>(
     let (xs, yv): (&[f64], &[f64]) = (&xs, &yv);
     let spline = py
         .detach(|| burnish::interp::BSpline::make_interp(xs, yv, dim, k, &bc))
-        .map_err(err)?;
+        .map_err(|e| BurnishError::new_err(scipy_names(&e.to_string())))?;
     let (knots, coefs) = spline.into_parts();
     let nt = coefs.len() / dim.max(1);
     let mut cshape = vec![nt];

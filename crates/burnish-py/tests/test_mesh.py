@@ -258,3 +258,14 @@ def test_columns_equal_the_clis_toolpath_csv(tmp_path, meshes):
     ours = np.stack([job[k] for k in COLUMNS], axis=1)
     assert ours.shape == cli.shape
     assert np.abs(ours - cli).max() < 1e-12
+
+
+def test_far_query_points_are_errors_naming_the_point(meshes):
+    # parry3d panicked (PanicException) beyond about 1.3e154 m.
+    m = next(iter(meshes.values()))
+    q = np.zeros((3, 3))
+    q[1, 2] = 1e155
+    with pytest.raises(burnish.BurnishError, match=r"^points\[1\]: coordinate 2 is 1e155 m, beyond the 1e100 m"):
+        m.closest_point(q)
+    p, tri, dist = m.closest_point(np.array([1e90, 0.0, 0.0]))
+    assert abs(dist / 1e90 - 1.0) < 1e-9

@@ -125,7 +125,7 @@ def test_errors_are_burnish_errors_with_the_cli_message(tmp_path):
         p.trajectory("spline")
     (tmp_path / "mine").mkdir()
     (tmp_path / "mine" / "notes.txt").write_text("mine")
-    with pytest.raises(burnish.BurnishError, match="--force"):
+    with pytest.raises(burnish.BurnishError, match=r"pass force=True to replace it"):
         p.write(tmp_path / "mine")
     assert (tmp_path / "mine" / "notes.txt").exists()
 

@@ -161,3 +161,26 @@ def test_bad_requests_name_the_key():
            optimize={"target_um": np.zeros((3, 4)), "feed_mm_s": [1, 2],
                      "raster": {"direction_deg": 0, "line_spacing_mm": 2, "point_spacing_mm": 1}})
     raises(r"^tool\.footprint", {"footprint": object()}, PLANE, traj)
+
+
+def test_deeply_nested_or_self_containing_requests_are_errors():
+    # The conversion to JSON recursed once per level: 20 000 levels killed the interpreter (SIGSEGV).
+    deep = 1.0
+    for _ in range(20000):
+        deep = [deep]
+    with pytest.raises(burnish.BurnishError, match=r"^tool\.sigma_mm(\[0\])+: nests lists or dicts more than 64 levels deep$"):
+        burnish.removal({"footprint": "gaussian", "sigma_mm": deep, "peak_rate_um_s": 1.0}, PLANE, line(0, 10, 0, 10.0, 1.0))
+    loop = []
+    loop.append(loop)
+    with pytest.raises(burnish.BurnishError, match="more than 64 levels"):
+        burnish.removal({"footprint": "gaussian", "sigma_mm": loop}, PLANE, line(0, 10, 0, 10.0, 1.0))
+
+
+def test_tool_errors_show_the_value_in_the_key_unit():
+    # The check runs on SI values; the message used to show sigma_mm = -1 as "got -0.001".
+    for key, value in (("sigma_mm", -1.0), ("peak_rate_um_s", -2.0)):
+        tool = dict(GAUSSIAN, **{key: value})
+        with pytest.raises(burnish.BurnishError, match=rf"{key}: must be positive and finite, got {value:g}$"):
+            burnish.removal(tool, PLANE, line(0, 10, 0, 10.0, 1.0))
+    with pytest.raises(burnish.BurnishError, match=r'^surface\.type: must be "plane" or "points", got "sphere"$'):
+        burnish.removal(GAUSSIAN, dict(PLANE, type="sphere"), line(0, 10, 0, 10.0, 1.0))

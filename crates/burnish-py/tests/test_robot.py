@@ -78,7 +78,8 @@ def test_dynamics_identities_on_a_large_batch(robot, rng):
 def test_dynamics_shapes_must_agree(robot):
     with pytest.raises(burnish.BurnishError, match=r"qd: must have the shape of q \(\(2, 6\)\), got \(6,\)"):
         robot.rnea(np.zeros((2, 6)), np.zeros(6), np.zeros((2, 6)))
-    with pytest.raises(burnish.BurnishError, match=r"qdd\[0\]: entry 3 is not finite"):
+    # One configuration: the entry is the index (not "item 0, entry 3").
+    with pytest.raises(burnish.BurnishError, match=r"^qdd\[3\]: is not finite \(inf\)$"):
         robot.rnea(np.zeros(6), np.zeros(6), [0, 0, 0, np.inf, 0, 0])
 
 
@@ -115,3 +116,31 @@ def test_the_gil_is_released_while_rust_computes(robot, rng):
     during = [t for t in ticks if t0 < t < t1]
     # With the GIL held the counter could not run at all during the calls.
     assert len(during) >= 3, (len(during), t1 - t0)
+
+
+def test_complex_and_none_inputs_are_type_errors(robot):
+    # NumPy's cast kept the real part with only a ComplexWarning: fk(1j * ones) was fk(0).
+    q = np.full(6, 0.1)
+    for bad in (q + 1j, list(q + 0j), np.complex64(1) * q):
+        with pytest.raises(TypeError, match="complex values are not supported"):
+            robot.fk(bad)
+    with pytest.raises(TypeError, match="complex"):
+        burnish.make_interp_spline(np.arange(6.0), np.exp(1j * np.arange(6.0)), k=3)
+    with pytest.raises(TypeError, match="got None"):
+        robot.fk(None)
+    # Real input of any dtype still converts.
+    q32 = q.astype(np.float32)
+    assert np.array_equal(robot.fk(q32), robot.fk(q32.astype(np.float64)))
+    assert robot.fk([0, 0, 0, 0, 0, 0]).shape == (4, 4)
+
+
+def test_dynamics_that_overflow_are_errors_not_nan(robot):
+    z = np.zeros(6)
+    with pytest.raises(burnish.BurnishError, match=r"^dynamics: the result is (NaN|inf|-inf) \(the inputs overflow"):
+        robot.rnea(z, np.full(6, 1e200), z)
+    batch = np.zeros((3, 6))
+    qd = batch.copy()
+    qd[2] = 1e200
+    with pytest.raises(burnish.BurnishError, match=r"of configuration 2 is"):
+        robot.rnea(batch, qd, batch)
+    assert np.all(np.isfinite(robot.rnea(batch, batch, batch)))

@@ -171,7 +171,7 @@ def test_derivatives_match_finite_differences():
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        (dict(k=4), "degree"),
+        (dict(k=4), r"^k: must be 3, 5 or 7"),
         (dict(k=-1), "k"),
         (dict(k=3, t=np.arange(10.0)), "custom knot"),
         (dict(bc_type="periodic"), "periodic"),
@@ -205,6 +205,19 @@ def test_bad_data():
         burnish.make_interp_spline(x, bad)
     with pytest.raises(burnish.BurnishError, match="at least 6 nodes"):
         burnish.make_interp_spline(x[:5], y[:5], k=5)
+
+
+def test_errors_use_the_argument_names_of_this_function():
+    # The library calls the nodes t and the degree "degree"; here they are x and k (t is the knots).
+    x, y = smooth(10)
+    with pytest.raises(burnish.BurnishError, match=r"^x: .*strictly increasing.* x\[1\]"):
+        burnish.make_interp_spline(x[::-1], y)
+    with pytest.raises(burnish.BurnishError, match=r"^k: must be 3, 5 or 7"):
+        burnish.make_interp_spline(x, y, k=1)
+    bad = x.copy()
+    bad[1] = np.nan
+    with pytest.raises(burnish.BurnishError, match=r"^x: "):
+        burnish.make_interp_spline(bad, y)
 
 
 # ---------------------------------------------------------------------------------------------------

@@ -211,7 +211,9 @@ pub fn coriolis_centrifugal<'w>(
 }
 
 /// The joint-space mass matrix `M(q)` [kg m², and kg m for mixed entries of prismatic joints, which
-/// Burnish has none of], symmetric positive definite.
+/// Burnish has none of], symmetric and positive semi-definite: definite when every joint moves some
+/// inertia (a link with its mass on its own axis and no inertia tensor, as the ur5e preset's last
+/// link, leaves a zero row and column).
 ///
 /// Composite rigid body algorithm (Walker and Orin 1982; Featherstone sec. 6.2): bodies are merged from
 /// the flange inwards (`m`, first moment and inertia about the origin, moved to the parent frame with

@@ -412,13 +412,26 @@ impl RemovalModel for Tool {
     }
 }
 
+/// `v` (SI) positive and finite; the error shows it in the unit of the key's name (`sigma_mm = -1`
+/// says "got -1", not the -0.001 m it was converted to).
 fn positive(key: &str, v: Real) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
+        let scale = if key.ends_with("_um_s") {
+            1e6
+        } else if key.ends_with("_mm") || key.ends_with("_mm_s") {
+            1e3
+        } else if key.ends_with("_kpa") {
+            1e-3
+        } else if key.ends_with("_mpa") {
+            1e-6
+        } else {
+            1.0
+        };
         Err(Error::config(
             key,
-            format!("must be positive and finite, got {v}"),
+            format!("must be positive and finite, got {}", v * scale),
         ))
     }
 }

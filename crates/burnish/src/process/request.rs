@@ -411,7 +411,10 @@ pub fn answer(request: Request) -> Result<Answer> {
         }
         other => Err(Error::config(
             "surface.type",
-            format!("must be \"plane\" or \"points\", got {other:?}"),
+            match other {
+                Some(t) => format!("must be \"plane\" or \"points\", got \"{t}\""),
+                None => "missing: \"plane\" or \"points\"".to_string(),
+            },
         )),
     }
 }
