@@ -418,7 +418,10 @@ fn run(cli: Cli) -> Result<Status> {
             }
         }
         Command::Toolpath(args) => {
-            emit(&toolpath::run(&args)?)?;
+            let text = toolpath::run(&args)?;
+            if !args.quiet || args.json {
+                emit(&text)?;
+            }
             Ok(Status::Success)
         }
         Command::Robot {

@@ -81,6 +81,9 @@ pub struct ToolpathArgs {
     /// Print the summary as JSON (for scripts).
     #[arg(long)]
     pub json: bool,
+    /// No text on success (as `plan` and `workspace`); `--json` still prints the summary.
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 fn three(key: &str, v: &[f64]) -> Result<[f64; 3]> {

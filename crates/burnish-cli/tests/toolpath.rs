@@ -96,6 +96,22 @@ fn raster_on_the_saddle_writes_csv_json_and_svg() {
         .unwrap();
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["planner"]["planner"], "raster");
+    // --quiet writes the files and prints nothing, as `plan` and `workspace` do.
+    std::fs::remove_file(out.join("toolpath.csv")).unwrap();
+    let o = bin()
+        .arg("toolpath")
+        .arg(mesh("plane.obj"))
+        .args(["-q", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert!(out.join("toolpath.csv").exists());
     let _ = std::fs::remove_dir_all(&out);
 }
 

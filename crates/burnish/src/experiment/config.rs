@@ -872,10 +872,23 @@ pub struct MeshSetup {
     pub spin: Option<crate::toolpath::FreeSpin>,
 }
 
-/// Reads a file to a string, with the error naming it.
+/// Largest configuration or robot file read [bytes] (16 MiB; real ones are a few kilobytes).
+pub const MAX_CONFIG_BYTES: u64 = 16 << 20;
+
+/// Reads a file to a string, with the error naming it. The read is bounded: a path to a device or a
+/// pipe (a link to /dev/zero) has no length to check first and would be read until memory ran out.
 fn read_text(path: &Path, what: &str) -> Result<String> {
-    let bytes = std::fs::read(path)
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_CONFIG_BYTES + 1).read_to_end(&mut bytes))
         .map_err(|e| Error::io(format!("reading {what} {}", path.display()), &e))?;
+    if bytes.len() as u64 > MAX_CONFIG_BYTES {
+        return Err(Error::invalid(
+            format!("{what} {}", path.display()),
+            format!("longer than the limit of {MAX_CONFIG_BYTES} bytes"),
+        ));
+    }
     String::from_utf8(bytes).map_err(|e| {
         Error::invalid(
             format!("{what} {}", path.display()),
