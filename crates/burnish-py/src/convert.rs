@@ -189,8 +189,13 @@ fn to_json_at(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<serd
     use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
     use serde_json::Value;
     if depth > MAX_JSON_DEPTH {
+        // The path itself has a level per `[i]`: shown to its first 80 characters.
+        let shown = match path.char_indices().nth(80) {
+            Some((i, _)) => format!("{}...", &path[..i]),
+            None => path.to_string(),
+        };
         return Err(invalid(
-            path,
+            &shown,
             format!("nests lists or dicts more than {MAX_JSON_DEPTH} levels deep"),
         ));
     }

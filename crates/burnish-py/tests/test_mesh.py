@@ -232,6 +232,9 @@ def test_toolpath_parameters_are_checked(meshes):
         burnish.toolpath(m, spacing="curved")
     with pytest.raises(burnish.BurnishError, match=r"^planner: unknown variant `zigzag`"):
         burnish.toolpath(m, "zigzag")
+    # Finite but absurd: it surfaced as "t: node 1 is not finite" of an internal spline.
+    with pytest.raises(burnish.BurnishError, match=r"^standoff_mm: 1e300 mm is beyond 20000 mm, the largest part$"):
+        burnish.toolpath(m, standoff_mm=1e300)
     with pytest.raises(burnish.BurnishError, match="lead_deg"):
         burnish.toolpath(m, lead_deg=95.0)
     # NumPy scalars and arrays are numbers and lists.

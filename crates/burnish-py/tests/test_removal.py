@@ -168,7 +168,7 @@ def test_deeply_nested_or_self_containing_requests_are_errors():
     deep = 1.0
     for _ in range(20000):
         deep = [deep]
-    with pytest.raises(burnish.BurnishError, match=r"^tool\.sigma_mm(\[0\])+: nests lists or dicts more than 64 levels deep$"):
+    with pytest.raises(burnish.BurnishError, match=r"^tool\.sigma_mm[\[\]0]+\.\.\.: nests lists or dicts more than 64 levels deep$"):
         burnish.removal({"footprint": "gaussian", "sigma_mm": deep, "peak_rate_um_s": 1.0}, PLANE, line(0, 10, 0, 10.0, 1.0))
     loop = []
     loop.append(loop)
@@ -184,3 +184,11 @@ def test_tool_errors_show_the_value_in_the_key_unit():
             burnish.removal(tool, PLANE, line(0, 10, 0, 10.0, 1.0))
     with pytest.raises(burnish.BurnishError, match=r'^surface\.type: must be "plane" or "points", got "sphere"$'):
         burnish.removal(GAUSSIAN, dict(PLANE, type="sphere"), line(0, 10, 0, 10.0, 1.0))
+
+
+def test_a_removal_that_overflows_is_an_error():
+    # Finite keys, infinite depths: the map held inf while its metrics said 0.
+    tool = {"footprint": "hertz", "contact_radius_mm": 3.0, "peak_pressure_kpa": 50.0,
+            "preston_m2_n": 1e300, "relative_speed_mm_s": 100.0}
+    with pytest.raises(burnish.BurnishError, match=r"^removal at grid point \d+: the depth is \S+ m: the tool's rates overflow"):
+        burnish.removal(tool, PLANE, line(0, 40, 0, 10.0, 1.0))

@@ -362,6 +362,12 @@ fn bad_files_give_one_line_errors_naming_the_file_and_the_place() {
         Mesh::from_bytes("n.obj", MeshFormat::Obj, nan.as_bytes(), &o).unwrap_err(),
         "n.obj: vertex 2: coordinates are not finite",
     );
+    // A face of two vertices was triangulated into a degenerate triangle and reported "closed".
+    let two = "v 0 0 0\nv 10 0 0\nv 0 10 0\nf 1 2 3\nf 1 2 # a comment\n";
+    check(
+        Mesh::from_bytes("f.obj", MeshFormat::Obj, two.as_bytes(), &o).unwrap_err(),
+        "f.obj: line 5: a face needs at least 3 vertices, got 2",
+    );
     let e = Mesh::from_triangles(
         "n",
         &[[0.0; 3], [f64::NAN, 0.0, 0.0], [0.0, 1.0, 0.0]],

@@ -220,6 +220,22 @@ fn fan(name: &str, face: usize, idx: &[i64], out: &mut Vec<[u32; 3]>) -> Result<
 }
 
 fn obj(name: &str, bytes: &[u8]) -> Result<RawMesh> {
+    // tobj's triangulation turns a face of one or two vertices into a degenerate triangle that then
+    // passes for a (closed!) mesh; such a face is a broken file, said with its line.
+    for (n, line) in bytes.split(|&b| b == b'\n').enumerate() {
+        let line = String::from_utf8_lossy(line);
+        let mut words = line.split_whitespace();
+        if words.next() == Some("f") {
+            let k = words.take_while(|w| !w.starts_with('#')).count();
+            if k < 3 {
+                return Err(Error::mesh(
+                    name,
+                    format!("line {}", n + 1),
+                    format!("a face needs at least 3 vertices, got {k}"),
+                ));
+            }
+        }
+    }
     let mut cursor = Cursor::new(bytes);
     let options = tobj::LoadOptions {
         triangulate: true,

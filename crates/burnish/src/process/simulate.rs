@@ -607,7 +607,8 @@ fn disc_points(
 /// The depth removed from the plane `z = 0` on `grid` by `model` along `trajectory`.
 ///
 /// # Errors
-/// [`Error::Config`] for a bad [`SimOptions::contact_gap`].
+/// [`Error::Config`] for a bad [`SimOptions::contact_gap`]; [`Error::InvalidInput`] when the depth
+/// overflows (rates so large that a depth is not finite).
 pub fn simulate_plane<M: RemovalModel + ?Sized>(
     grid: &PlaneGrid,
     model: &M,
@@ -618,7 +619,24 @@ pub fn simulate_plane<M: RemovalModel + ?Sized>(
     let dt: Vec<Real> = trajectory.t().windows(2).map(|w| w[1] - w[0]).collect();
     let mut depth = vec![0.0; grid.len()];
     sweep.deposit(&dt, &mut depth);
+    finite_depths(&depth, "grid point")?;
     Ok(DepthMap { grid: *grid, depth })
+}
+
+/// Finite inputs can still overflow (a Preston coefficient of 1e300): an error naming the first
+/// point, not a map of infinities whose metrics then say 0. The bound leaves room for the answers
+/// in micrometres.
+fn finite_depths(depth: &[Real], what: &str) -> Result<()> {
+    match depth.iter().position(|d| !(d.abs() <= Real::MAX * 1e-6)) {
+        None => Ok(()),
+        Some(k) => Err(Error::invalid(
+            format!("removal at {what} {k}"),
+            format!(
+                "the depth is {:e} m: the tool's rates overflow the computation",
+                depth[k]
+            ),
+        )),
+    }
 }
 
 /// An orthonormal tangent basis `(e1, e2)` of the plane with unit normal `n`.
@@ -964,7 +982,8 @@ impl Sweep for SparseSweep {
 /// own depth array.
 ///
 /// # Errors
-/// [`Error::Config`] for a non-positive `resolution` or a bad [`SimOptions::contact_gap`].
+/// [`Error::Config`] for a non-positive `resolution` or a bad [`SimOptions::contact_gap`];
+/// [`Error::InvalidInput`] when the depth overflows.
 pub fn simulate_points<M: RemovalModel + ?Sized>(
     surface: &PointSurface,
     model: &M,
@@ -976,5 +995,6 @@ pub fn simulate_points<M: RemovalModel + ?Sized>(
     let dt: Vec<Real> = trajectory.t().windows(2).map(|w| w[1] - w[0]).collect();
     let mut depth = vec![0.0; surface.len()];
     sweep.deposit(&dt, &mut depth);
+    finite_depths(&depth, "point")?;
     Ok(depth)
 }

@@ -270,9 +270,21 @@ impl ToolParams {
     /// [`Error::Config`] naming the key and the value.
     pub fn check(&self) -> Result<()> {
         crate::path::ToolAngles::from_degrees(self.lead_deg, self.tilt_deg)?;
-        non_negative("standoff_mm", self.standoff_mm)?;
-        non_negative("approach_mm", self.approach_mm)?;
-        non_negative("clearance_mm", self.clearance_mm)?;
+        // Distances off the part: bounded by the largest part, so that a huge finite value is named
+        // here, not as a non-finite spline knot further on.
+        let max_mm = crate::mesh::MAX_PART_SIZE_M * 1e3;
+        for (key, v) in [
+            ("standoff_mm", self.standoff_mm),
+            ("approach_mm", self.approach_mm),
+            ("clearance_mm", self.clearance_mm),
+        ] {
+            if non_negative(key, v)? > max_mm {
+                return Err(Error::config(
+                    key,
+                    format!("{v:e} mm is beyond {max_mm} mm, the largest part"),
+                ));
+            }
+        }
         let step = positive("spin_step_deg", self.spin_step_deg)?;
         if step > 180.0 || (360.0 / step).fract().abs() > 1e-9 {
             return Err(Error::config(

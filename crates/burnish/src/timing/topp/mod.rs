@@ -740,6 +740,13 @@ fn check_options(path: &dyn JointPath, o: &Options) -> Result<()> {
                 format!("must be finite and non-negative, got {v}"),
             ));
         }
+        // Squared in the solve: 1e300 became "sd_start = inf" in the infeasibility message.
+        if v > LIMIT_RANGE.1 {
+            return Err(Error::invalid(
+                name,
+                format!("{v:e} is beyond {:e}", LIMIT_RANGE.1),
+            ));
+        }
     }
     if let Some(n) = o.gridpoints
         && !(2..=MAX_GRIDPOINTS).contains(&n)
