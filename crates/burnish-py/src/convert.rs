@@ -47,6 +47,18 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Array<'py> {
             ));
         }
         let py = ob.py();
+        // NumPy's conversion errors ("could not convert string to float: 'abc'") are ValueErrors
+        // that name no argument; as TypeErrors pyo3 prefixes them with the argument's name.
+        let not_numbers = |e: PyErr| {
+            if e.is_instance_of::<pyo3::exceptions::PyValueError>(py) {
+                pyo3::exceptions::PyTypeError::new_err(format!(
+                    "expected an array of numbers: {}",
+                    e.value(py)
+                ))
+            } else {
+                e
+            }
+        };
         // float64 arrays, the common case, go straight through.
         if let Ok(a) = ob.cast::<PyUntypedArray>() {
             if a.dtype().is_equiv_to(&dtype::<f64>(py)) {
@@ -55,14 +67,17 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Array<'py> {
             if a.dtype().kind() == b'c' {
                 return Err(complex_error());
             }
-            return Ok(Array(ob.extract()?));
+            return Ok(Array(ob.extract().map_err(not_numbers)?));
         }
         // Lists, tuples and scalars: let NumPy find their type first.
-        let a = py.import("numpy")?.call_method1("asarray", (ob,))?;
+        let a = py
+            .import("numpy")?
+            .call_method1("asarray", (ob,))
+            .map_err(not_numbers)?;
         if a.cast::<PyUntypedArray>()?.dtype().kind() == b'c' {
             return Err(complex_error());
         }
-        Ok(Array(a.extract()?))
+        Ok(Array(a.extract().map_err(not_numbers)?))
     }
 }
 

@@ -128,6 +128,11 @@ def test_complex_and_none_inputs_are_type_errors(robot):
         burnish.make_interp_spline(np.arange(6.0), np.exp(1j * np.arange(6.0)), k=3)
     with pytest.raises(TypeError, match="got None"):
         robot.fk(None)
+    # NumPy's ValueError named no argument; as a TypeError it carries the argument's name.
+    with pytest.raises(TypeError, match=r"(?s)^expected an array of numbers: could not convert string to float.*'q'"):
+        robot.fk("abc")
+    with pytest.raises(TypeError, match=r"(?s)^expected an array of numbers: .*'q'"):
+        robot.fk(["a", 1, 2, 3, 4, 5])
     # Real input of any dtype still converts.
     q32 = q.astype(np.float32)
     assert np.array_equal(robot.fk(q32), robot.fk(q32.astype(np.float64)))

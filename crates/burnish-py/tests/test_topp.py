@@ -196,6 +196,7 @@ NAN_JERK[1] = np.nan
     ({"sd_end": 60.0}, r"^infeasible at path parameter s = 4: the end path speed sd_end = 60 "),
     ({"sd_start": -1.0}, r"^sd_start: must be finite and non-negative, got -1$"),
     ({"sd_start": 1e300}, r"^sd_start: 1e300 is beyond 1e9$"),
+    ({"q": np.zeros((9, 6))}, r"^q: every row is the same configuration: the path does not move"),
     ({"bc_type": "periodic"}, r"^bc_type: must be \"not-a-knot\", \"clamped\" or \"natural\", got \"periodic\"$"),
     ({"gridpoints": 1}, r"^gridpoints: must lie in \[2, 100000\], got 1$"),
     ({"gridpoints": -3}, r"^gridpoints: must be 2 or more, got -3$"),

@@ -77,6 +77,17 @@ pub fn time_joint_spline(
     options: &Options,
     sample_dt: Real,
 ) -> Result<JointTiming> {
+    // A path that does not move has no time-optimal timing (every speed is allowed); the solve
+    // would call it infeasible, which sends the user looking at the limits.
+    if let Some(first) = q.first()
+        && q.iter().all(|r| r == first)
+        && q.len() > 1
+    {
+        return Err(Error::invalid(
+            "q",
+            "every row is the same configuration: the path does not move, so there is nothing to time",
+        ));
+    }
     let path = CubicSplinePath::new(s, q, bc, bc)?;
     let dt = sample_dt;
     if !(dt.is_finite() && dt > 0.0) {
