@@ -267,6 +267,121 @@ fn rings_trailing_content_comments_and_entities_are_read_as_the_parser_reads_the
 }
 
 #[test]
+fn parser_faults_name_the_element_and_its_line() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf/twisted.urdf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let line_of = |t: &str, needle: &str| t[..t.find(needle).unwrap()].matches('\n').count() + 1;
+    let j2 = line_of(&text, "<joint name=\"j2\"");
+    let j2_origin = line_of(&text, "<origin xyz=\"0.12 -0.03 0.18\"");
+    let j2_limit = line_of(&text, "<limit lower=\"-2.0\"");
+    let l1_mass = line_of(&text, "<mass value=\"4.1\"/>");
+    let l1_inertial = l1_mass - 2;
+    // (from, to, the element and line the message must name, words it must hold)
+    let cases: [(&str, &str, String, &str); 12] = [
+        // The parser dropped the word and loaded `0.12 -0.03 0.18`: a silently wrong arm.
+        (
+            "xyz=\"0.12 -0.03 0.18\"",
+            "xyz=\"0.12 O.5 -0.03 0.18\"",
+            format!("joint \"j2\" <origin> (line {j2_origin})"),
+            "\"O.5\" is not a number",
+        ),
+        (
+            "xyz=\"0.12 -0.03 0.18\"",
+            "xyz=\"0.12 -0.03\"",
+            format!("joint \"j2\" <origin> (line {j2_origin})"),
+            "has 2 numbers; it needs 3",
+        ),
+        (
+            "<joint name=\"j2\" type=\"revolute\">",
+            "<joint type=\"revolute\">",
+            format!("<joint> (line {j2})"),
+            "lacks the attribute name",
+        ),
+        (
+            "<joint name=\"j2\" type=\"revolute\">",
+            "<joint name=\"j2\">",
+            format!("joint \"j2\" (line {j2})"),
+            "lacks the attribute type",
+        ),
+        (
+            "<joint name=\"j2\" type=\"revolute\">",
+            "<joint name=\"j2\" type=\"hinge\">",
+            format!("joint \"j2\" (line {j2})"),
+            "\"hinge\" is not a joint type",
+        ),
+        (
+            "lower=\"-2.0\"",
+            "lower=\"-2.O\"",
+            format!("joint \"j2\" <limit> (line {j2_limit})"),
+            "lower=\"-2.O\" is not a number",
+        ),
+        (
+            "lower=\"-2.0\" upper=\"2.2\" effort=\"100\" velocity=\"2.5\"",
+            "lower=\"-2.0\" upper=\"2.2\" effort=\"100\"",
+            format!("joint \"j2\" <limit> (line {j2_limit})"),
+            "lacks the attribute velocity",
+        ),
+        (
+            "<child link=\"l2\"/>",
+            "",
+            format!("joint \"j2\" (line {j2})"),
+            "lacks the element <child>",
+        ),
+        (
+            "<mass value=\"4.1\"/>",
+            "<mass value=\"heavy\"/>",
+            format!("link \"l1\" <inertial> <mass> (line {l1_mass})"),
+            "is not a number",
+        ),
+        (
+            "<mass value=\"4.1\"/>",
+            "",
+            format!("link \"l1\" <inertial> (line {l1_inertial})"),
+            "lacks the element <mass>",
+        ),
+        (
+            "<child link=\"l2\"/>",
+            "<child link=\"l2\">",
+            format!("joint \"j2\" <child> (line {})", j2 + 3),
+            "is not closed before </joint>",
+        ),
+        // XML syntax: the parser's own line, where it noticed (the unclosed quote runs on into the
+        // next line).
+        (
+            "<mass value=\"4.1\"/>",
+            "<mass value=\"4.1/>",
+            format!("document (line {})", l1_mass + 1),
+            "malformed XML",
+        ),
+    ];
+    for (from, to, place, words) in cases {
+        let bad = text.replacen(from, to, 1);
+        assert_ne!(bad, text, "{from}");
+        let m = match Robot::from_urdf_str(&bad, None, None) {
+            Err(e @ Error::Urdf { .. }) => e.to_string(),
+            other => panic!("{from} -> {to}: expected a URDF error, got {other:?}"),
+        };
+        assert!(
+            m.contains(&place) && m.contains(words),
+            "{from} -> {to}: {m:?} lacks {place:?} or {words:?}"
+        );
+    }
+    // Outside the schema's places nothing is checked, as the parser reads nothing there: an
+    // <origin> inside a <gazebo> extension, a <joint> inside a <transmission>.
+    let extended = text.replace(
+        "</robot>",
+        "<gazebo reference=\"l1\"><origin xyz=\"not numbers\"/></gazebo>\n\
+         <transmission name=\"t\"><joint name=\"j1\"><hardwareInterface>x</hardwareInterface>\
+         </joint></transmission>\n</robot>",
+    );
+    let q = Joints::from([0.1, 0.2, -0.3, 0.4, 0.5, -0.6]);
+    let a = Robot::from_urdf_str(&extended, None, None).unwrap();
+    let b = Robot::from_urdf_str(&text, None, None).unwrap();
+    assert_eq!(a.forward(&q), b.forward(&q));
+}
+
+#[test]
 fn base_and_tip_choices() {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf/twisted.urdf");

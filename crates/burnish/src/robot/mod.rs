@@ -14,6 +14,7 @@ mod describe;
 mod file;
 mod presets;
 pub mod urdf;
+mod urdf_schema;
 
 use std::sync::Arc;
 

@@ -13,7 +13,10 @@
 //!   every link fixed to it, feeds the dynamics; a moving link without `<inertial>` leaves the robot
 //!   without inertia, and the dynamics then names the link.
 //!
-//! Errors ([`Error::Urdf`]) name the element and, where it can be found in the text, its line.
+//! Errors ([`Error::Urdf`]) name the element and, where it can be found in the text, its line: the
+//! parser's own faults (a missing attribute, a word that is not a number) are placed by a check of
+//! the elements against the schema it reads, and a vector attribute with a word that is not a number,
+//! which the parser would drop, is refused before it parses.
 //! Xacro markup is refused with the advice to run `xacro` first.
 
 use std::collections::{HashMap, HashSet};
@@ -21,6 +24,7 @@ use std::collections::{HashMap, HashSet};
 use nalgebra::{Translation3, UnitQuaternion};
 
 use super::chain::{ChainJoint, SerialChain};
+use super::urdf_schema::{self, Kind};
 use super::{JointLimit, Robot};
 use crate::dynamics::model::{DynamicParams, RigidBody};
 use crate::error::{Error, Result};
@@ -33,21 +37,12 @@ pub const CONTINUOUS_RANGE_RAD: Real = 2.0 * std::f64::consts::TAU;
 /// Largest URDF text read [bytes] (64 MiB): the importer holds the whole document.
 pub const MAX_URDF_BYTES: usize = 64 << 20;
 
-/// The 1-based line of byte offset `at` in `text`.
-fn line_at(text: &str, at: usize) -> usize {
-    text.as_bytes()[..at.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
-}
-
 /// Line numbers of byte offsets by binary search over the line starts: the index looks up a line per
 /// element, and counting from the start each time made a 10 000-link file take 21 s.
-struct Lines(Vec<usize>);
+pub(super) struct Lines(Vec<usize>);
 
 impl Lines {
-    fn new(text: &str) -> Lines {
+    pub(super) fn new(text: &str) -> Lines {
         let mut starts = vec![0];
         starts.extend(
             text.bytes()
@@ -59,7 +54,7 @@ impl Lines {
     }
 
     /// The 1-based line of byte offset `at`.
-    fn of(&self, at: usize) -> usize {
+    pub(super) fn of(&self, at: usize) -> usize {
         self.0.partition_point(|&s| s <= at)
     }
 }
@@ -94,7 +89,7 @@ fn without_comments(text: &str) -> String {
 }
 
 /// An attribute value with XML's predefined entities replaced, as the parser reads it.
-fn unescape(v: &str) -> std::borrow::Cow<'_, str> {
+pub(super) fn unescape(v: &str) -> std::borrow::Cow<'_, str> {
     if !v.contains('&') {
         return v.into();
     }
@@ -154,8 +149,7 @@ struct TextIndex {
 
 impl TextIndex {
     /// The index of `text`, given with its comments blanked ([`without_comments`]).
-    fn new(text: &str) -> TextIndex {
-        let lines = Lines::new(text);
+    fn new(text: &str, lines: &Lines) -> TextIndex {
         let mut joint_lines = HashMap::new();
         for (at, tag) in start_tags(text, "joint") {
             if let Some(n) = attribute(tag, "name") {
@@ -215,13 +209,19 @@ fn document_err(line: Option<usize>, reason: impl Into<String>) -> Error {
     }
 }
 
-/// The first line that holds xacro markup, if any.
-fn xacro_line(text: &str) -> Option<usize> {
+/// The line an XML parser message names (`... Line: 8, Column: 27 ...`), if it names one.
+fn parser_line(msg: &str) -> Option<usize> {
+    let at = msg.find("Line: ")? + "Line: ".len();
+    let digits = msg[at..].split(|c: char| !c.is_ascii_digit()).next()?;
+    digits.parse().ok()
+}
+
+/// The byte offset of the first xacro markup, if any.
+fn xacro_at(text: &str) -> Option<usize> {
     ["<xacro:", "xmlns:xacro", "${", "$("]
         .iter()
         .filter_map(|m| text.find(m))
         .min()
-        .map(|at| line_at(text, at))
 }
 
 /// Deepest element nesting a URDF may have. URDFs are flat (`robot > link > visual > geometry >
@@ -229,83 +229,64 @@ fn xacro_line(text: &str) -> Option<usize> {
 /// hostile file nested tens of thousands deep would overflow the stack instead of failing cleanly.
 pub const MAX_URDF_DEPTH: usize = 100;
 
-/// A structural fault the parser does not report cleanly, found by a scan of the tags alone
-/// (comments, CDATA, processing instructions, declarations and quoted attribute values are skipped;
-/// a malformed rest is left to the parser): the byte offset and what is wrong. An element that opens
+/// A structural fault the parser does not report cleanly, found by a scan of the tags alone of
+/// `text` with its comments and CDATA blanked ([`without_comments`]; processing instructions,
+/// declarations and quoted attribute values are skipped; a malformed rest is left to the parser): the
+/// byte offset and what is wrong. An element that opens
 /// deeper than [`MAX_URDF_DEPTH`] would overflow the parser's stack; an element or text after the
 /// root element closes is silently dropped by it.
 fn structure_fault(text: &str) -> Option<(usize, String)> {
-    let b = text.as_bytes();
-    let skip_to = |from: usize, end: &str| {
-        text[from..]
-            .find(end)
-            .map_or(b.len(), |k| from + k + end.len())
+    let after_root = |from: usize, to: usize| {
+        text[from..to]
+            .bytes()
+            .position(|b| !b.is_ascii_whitespace())
+            .map(|k| {
+                (
+                    from + k,
+                    "text after the root element (it ends the document)".to_string(),
+                )
+            })
     };
     let mut depth = 0usize;
     let mut root_closed = false;
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] != b'<' {
-            if root_closed && !b[i].is_ascii_whitespace() {
-                return Some((
-                    i,
-                    "text after the root element (it ends the document)".into(),
-                ));
-            }
-            i += 1;
-            continue;
+    // The end of the previous tag.
+    let mut from = 0;
+    for tag in urdf_schema::tags(text) {
+        if root_closed && let Some(fault) = after_root(from, tag.at) {
+            return Some(fault);
         }
-        let rest = &b[i..];
-        if rest.starts_with(b"<!--") {
-            i = skip_to(i + 4, "-->");
-        } else if rest.starts_with(b"<![CDATA[") {
-            i = skip_to(i + 9, "]]>");
-        } else if rest.starts_with(b"<?") {
-            i = skip_to(i + 2, "?>");
-        } else if rest.starts_with(b"<!") {
-            i = skip_to(i + 2, ">");
-        } else if rest.starts_with(b"</") {
-            depth = depth.saturating_sub(1);
-            root_closed |= depth == 0;
-            i = skip_to(i + 2, ">");
-        } else {
-            // An opening tag: find its end outside quoted attribute values.
-            let start = i;
-            if root_closed {
+        from = tag.end;
+        match tag.kind {
+            Kind::Other => {}
+            Kind::Close => {
+                depth = depth.saturating_sub(1);
+                root_closed |= depth == 0;
+            }
+            Kind::Open | Kind::Empty if root_closed => {
                 return Some((
-                    start,
+                    tag.at,
                     "a second top-level element after the root element (one <robot> per file)"
                         .into(),
                 ));
             }
-            let mut quote = None;
-            i += 1;
-            while i < b.len() {
-                match (quote, b[i]) {
-                    (None, b'"' | b'\'') => quote = Some(b[i]),
-                    (Some(q), c) if c == q => quote = None,
-                    (None, b'>') => break,
-                    _ => {}
-                }
-                i += 1;
-            }
-            if i < b.len() && b[i - 1] != b'/' {
+            Kind::Open => {
                 depth += 1;
                 if depth > MAX_URDF_DEPTH {
                     return Some((
-                        start,
+                        tag.at,
                         format!(
                             "elements are nested more than {MAX_URDF_DEPTH} levels deep (a URDF \
                              needs a few)"
                         ),
                     ));
                 }
-            } else if i < b.len() && depth == 0 {
-                // A self-closed root (`<robot/>`).
-                root_closed = true;
             }
-            i += 1;
+            // A self-closed root (`<robot/>`).
+            Kind::Empty => root_closed |= depth == 0,
         }
+    }
+    if root_closed {
+        return after_root(from, text.len());
     }
     None
 }
@@ -421,20 +402,38 @@ pub fn read_chain(
         ));
     }
     let masked = without_comments(text);
-    if let Some(line) = xacro_line(&masked) {
+    let lines = Lines::new(&masked);
+    if let Some(at) = xacro_at(&masked) {
         return Err(document_err(
-            Some(line),
+            Some(lines.of(at)),
             "contains xacro markup; run xacro first (`xacro robot.urdf.xacro > robot.urdf`) and \
              load its output",
         ));
     }
-    if let Some((at, reason)) = structure_fault(text) {
-        return Err(document_err(Some(line_at(text, at)), reason));
+    if let Some((at, reason)) = structure_fault(&masked) {
+        return Err(document_err(Some(lines.of(at)), reason));
     }
-    let index = TextIndex::new(&masked);
+    let schema_err = |f: urdf_schema::Fault| Error::Urdf {
+        element: f.element,
+        line: Some(lines.of(f.at)),
+        reason: f.reason,
+    };
+    if let Some(f) = urdf_schema::vector_fault(&masked) {
+        return Err(schema_err(f));
+    }
+    let index = TextIndex::new(&masked, &lines);
     let doc = urdf_rs::read_from_string(text).map_err(|e| {
         let msg = e.to_string().replace('\n', " ");
-        document_err(None, format!("malformed URDF: {msg}"))
+        // An XML syntax error carries its line ("Parse error; Line: 8, Column: 27, Reason: ..."),
+        // and the text is then no tree to check; a schema error names no place, so the schema
+        // check finds the element; else the parser's words are passed on.
+        if let Some(line) = parser_line(&msg) {
+            return document_err(Some(line), format!("malformed XML: {msg}"));
+        }
+        match urdf_schema::schema_fault(&masked) {
+            Some(f) => schema_err(f),
+            None => document_err(None, format!("malformed URDF: {msg}")),
+        }
     })?;
 
     let mut links: HashMap<&str, &urdf_rs::Link> = HashMap::new();
@@ -593,7 +592,9 @@ pub fn read_chain(
                 [] => {
                     let list: Vec<String> = leaves
                         .iter()
-                        .map(|(l, n)| format!("{l} ({n} moving joints)"))
+                        .map(|(l, n)| {
+                            format!("{l} ({n} moving joint{})", if *n == 1 { "" } else { "s" })
+                        })
                         .collect();
                     return Err(document_err(
                         None,
