@@ -187,6 +187,9 @@ fn override_robot(cfg: &mut Config, args: &RobotArgs) -> Result<()> {
         }
         return Ok(());
     };
+    // Loaded here too, so that a bad --robot is reported as the flag's, not as the configuration
+    // file's (the built-in one when no file is given).
+    robot_from(args)?;
     let lower = spec.to_ascii_lowercase();
     let file = lower.ends_with(".toml") || lower.ends_with(".urdf");
     cfg.robot = burnish::experiment::config::RobotSection {

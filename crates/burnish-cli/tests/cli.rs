@@ -416,7 +416,13 @@ fn workspace_takes_the_robot_from_the_command_line() {
         &["workspace", "--robot", "irb9000", "--samples", "10"],
     );
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr_line(&o).contains("irb9000"), "{}", stderr_line(&o));
+    // The flag's mistake, not the built-in configuration's (it said "examples/paper.toml (built
+    // in): robot.preset").
+    let line = stderr_line(&o);
+    assert!(
+        line.contains("irb9000") && !line.contains("paper.toml"),
+        "{line}"
+    );
     // A chain choice without a URDF to choose from is a mistake, not ignored.
     let o = run_in(
         &dir,

@@ -34,6 +34,11 @@ use crate::math::{DOF, Mat3, Pose, Real, Vec3};
 /// (`[-4 pi, 4 pi]`), so that a path may cross +-pi, and wind on, without meeting a limit.
 pub const CONTINUOUS_RANGE_RAD: Real = 2.0 * std::f64::consts::TAU;
 
+/// How each front end names the base-link choice, for messages.
+const BASE_LINK_KEYS: &str = "--base-link, or base_link in an experiment file or in Python";
+/// How each front end names the tip-link choice, for messages.
+const TIP_LINK_KEYS: &str = "--tip-link, or tip_link in an experiment file or in Python";
+
 /// Largest URDF text read [bytes] (64 MiB): the importer holds the whole document.
 pub const MAX_URDF_BYTES: usize = 64 << 20;
 
@@ -526,7 +531,7 @@ pub fn read_chain(
                     return Err(document_err(
                         None,
                         format!(
-                            "has several root links ({}); choose the base with base_link",
+                            "has several root links ({}); choose the base link ({BASE_LINK_KEYS})",
                             many.join(", ")
                         ),
                     ));
@@ -600,7 +605,7 @@ pub fn read_chain(
                         None,
                         format!(
                             "no leaf link below \"{base}\" is six moving joints away (leaves: {}); \
-                             choose the tip with tip_link",
+                             choose the tip link ({TIP_LINK_KEYS})",
                             list.join(", ")
                         ),
                     ));
@@ -610,7 +615,7 @@ pub fn read_chain(
                         None,
                         format!(
                             "several leaf links below \"{base}\" end a six-joint chain ({}); choose \
-                             the tip with tip_link",
+                             the tip link ({TIP_LINK_KEYS})",
                             many.join(", ")
                         ),
                     ));
