@@ -132,6 +132,41 @@ fn mesh_keys_are_checked_where_they_are_given() {
 }
 
 #[test]
+fn path_sizes_beyond_the_largest_part_are_named() {
+    // A helix of radius 1e300 mm used to fail as "axial-speed needs a path that advances at a
+    // constant rate", with the radius printed in 301 digits.
+    for (text, key) in [
+        ("[path]\nradius_mm = 1e300\n", "path.radius_mm"),
+        ("[path]\npitch_mm = 2.5e4\n", "path.pitch_mm"),
+        (
+            "[path]\ntype = \"line\"\nstart_mm = [0.0, 0.0, 0.0]\nend_mm = [0.0, -1e30, 0.0]\n",
+            "path.end_mm[1]",
+        ),
+        (
+            "[path]\ntype = \"arc\"\ncentre_mm = [1e9, 0.0, 0.0]\nradius_mm = 50.0\nsweep_deg = 90.0\n",
+            "path.centre_mm[0]",
+        ),
+    ] {
+        let err = Config::parse(text, "test")
+            .and_then(|c| c.build().map(|_| ()))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains(key) && err.contains("beyond 20000 mm"),
+            "{text:?}: {err}"
+        );
+    }
+    // At the bound, the size is the robot's business (unreachable when the run solves the nodes),
+    // not the configuration's.
+    assert!(
+        Config::parse("[path]\nradius_mm = 20000.0\n", "test")
+            .unwrap()
+            .build()
+            .is_ok()
+    );
+}
+
+#[test]
 fn the_feed_law_keeps_the_feed_outside_the_reported_slowdowns() {
     let config = Config::parse(
         r#"

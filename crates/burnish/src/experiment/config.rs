@@ -123,6 +123,8 @@ impl Default for RobotSection {
 /// - `line`: `start_mm`, `end_mm` (required);
 /// - `arc` (in the workpiece xy plane): `centre_mm` ([0, 0, 0]), `radius_mm` (required),
 ///   `start_angle_deg` (0), `sweep_deg` (required, positive counter-clockwise about +z);
+/// - the lengths and coordinates of these three are at most 20000 mm in size (the largest part,
+///   [`crate::mesh::MAX_PART_SIZE_M`]);
 /// - `mesh` (a tool path planned on a part, issue 11): `file` (STL, PLY or OBJ, relative to the
 ///   configuration file), `units` (`"mm"` or `"m"`), `part_xyz_mm`, `part_rpy_deg` (the part in the
 ///   workpiece frame), `planner` (`"raster"`, `"cross-hatch"`, `"boundary"`, `"spiral"`) and the
@@ -1621,7 +1623,9 @@ impl Config {
         Ok(match p.kind.as_str() {
             "helix" => {
                 let radius = positive("path.radius_mm", need("radius_mm", p.radius_mm)?)?;
+                within_part("path.radius_mm", radius)?;
                 let pitch = positive("path.pitch_mm", need("pitch_mm", p.pitch_mm)?)?;
+                within_part("path.pitch_mm", pitch)?;
                 let turns = positive("path.turns", need("turns", p.turns)?)?;
                 let start = finite(
                     "path.start_angle_deg",
@@ -1654,6 +1658,8 @@ impl Config {
                 let b = need3("end_mm", p.end_mm)?;
                 finite_all("path.start_mm", &a)?;
                 finite_all("path.end_mm", &b)?;
+                within_part3("path.start_mm", &a)?;
+                within_part3("path.end_mm", &b)?;
                 if a == b {
                     return Err(Error::config(
                         "path.end_mm",
@@ -1668,7 +1674,9 @@ impl Config {
             _ => {
                 let centre = need3("centre_mm", p.centre_mm)?;
                 finite_all("path.centre_mm", &centre)?;
+                within_part3("path.centre_mm", &centre)?;
                 let radius = positive("path.radius_mm", need("radius_mm", p.radius_mm)?)?;
+                within_part("path.radius_mm", radius)?;
                 let start = finite(
                     "path.start_angle_deg",
                     need("start_angle_deg", p.start_angle_deg)?,
@@ -2023,6 +2031,28 @@ fn finite(key: &str, v: Real) -> Result<Real> {
             format!("must be finite, got {}", num(v)),
         ))
     }
+}
+
+/// A path length or coordinate [mm] within the largest part ([`crate::mesh::MAX_PART_SIZE_M`]),
+/// so that a huge finite value is named here, not further on as a path that is not what its law
+/// needs or as a non-finite sample.
+fn within_part(key: &str, v: Real) -> Result<Real> {
+    let max_mm = crate::mesh::MAX_PART_SIZE_M * 1e3;
+    if v.abs() > max_mm {
+        return Err(Error::config(
+            key,
+            format!("{v:e} mm is beyond {max_mm} mm, the largest part"),
+        ));
+    }
+    Ok(v)
+}
+
+/// [`within_part`] for each coordinate of a point [mm].
+fn within_part3(key: &str, v: &[Real; 3]) -> Result<()> {
+    for (i, &x) in v.iter().enumerate() {
+        within_part(&format!("{key}[{i}]"), x)?;
+    }
+    Ok(())
 }
 
 fn positive(key: &str, v: Real) -> Result<Real> {

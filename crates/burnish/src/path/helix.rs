@@ -160,7 +160,7 @@ impl Path for Helix {
             "helix r = {:.3} mm, pitch = {:.3} mm, {} turn(s), start {:.2} deg, {}-handed",
             self.radius * 1e3,
             self.pitch * 1e3,
-            self.turns,
+            crate::error::num(self.turns),
             self.start_angle.to_degrees(),
             if self.sigma > 0.0 { "right" } else { "left" }
         )
