@@ -76,6 +76,27 @@ fn a_bad_request_gets_an_error_object_and_exit_1() {
         let e = a["error"].as_str().unwrap();
         assert!(e.starts_with(key), "{e}");
     }
+    // Arrays of the wrong length: named with both lengths (an x range of three numbers was
+    // "trailing characters"; a fourth coordinate likewise).
+    for (req, words) in [
+        (
+            json!({"tool": {"footprint": "gaussian", "sigma_mm": 2.0, "peak_rate_um_s": 1.0},
+                   "surface": {"type": "plane", "x_mm": [0, 40, 80], "y_mm": [0, 10]},
+                   "trajectory": {"t_s": [0, 1], "xyz_mm": [[0, 0, 0], [1, 0, 0]]}}),
+            "expected 2 numbers, got 3",
+        ),
+        (
+            json!({"tool": {"footprint": "gaussian", "sigma_mm": 2.0, "peak_rate_um_s": 1.0},
+                   "surface": {"type": "plane", "x_mm": [0, 40], "y_mm": [0, 10]},
+                   "trajectory": {"t_s": [0, 1], "xyz_mm": [[0, 0, 0], [1, 0, 0, 7]]}}),
+            "row 1: expected 3 numbers, got 4",
+        ),
+    ] {
+        let o = removal(&req.to_string());
+        assert_eq!(o.status.code(), Some(1));
+        let e = answer(&o)["error"].as_str().unwrap().to_string();
+        assert!(e.contains(words), "{e}");
+    }
 }
 
 #[test]

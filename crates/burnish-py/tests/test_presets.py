@@ -228,7 +228,7 @@ HOSTILE_CASES = [
     ("no_velocity", ['joint "j1"', "velocity", "positive"]),
     ("loop", ["l5", "loop"]),
     ("unknown_link", ['joint "j4"', "l3x"]),
-    ("malformed", ["malformed"]),
+    ("malformed", ["malformed XML", '"<robot" does not end', "line"]),
     ("xacro", ["xacro", "line 4"]),
 ]
 

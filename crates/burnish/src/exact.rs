@@ -115,3 +115,44 @@ pub fn matrix<'de, D: Deserializer<'de>, const R: usize, const C: usize>(
 ) -> Result<[[f64; C]; R], D::Error> {
     d.deserialize_seq(Rows::<R, C>)
 }
+
+/// Any number of rows of exactly `C` numbers.
+struct VecRows<const C: usize>;
+
+impl<'de, const C: usize> Visitor<'de> for VecRows<C> {
+    type Value = Vec<[f64; C]>;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "rows of {C} numbers")
+    }
+
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<[f64; C]>, A::Error> {
+        let mut out = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1 << 16));
+        while let Some(row) = seq
+            .next_element::<Row<C>>()
+            .map_err(|e| A::Error::custom(format!("row {}: {e}", out.len())))?
+        {
+            out.push(row.0);
+        }
+        Ok(out)
+    }
+}
+
+/// `Vec<[f64; C]>`, every row exactly `C` elements (serde's arrays read the first `C` and leave
+/// the rest, which JSON then reports as "trailing characters").
+///
+/// # Errors
+/// As [`array`], naming the row.
+pub fn rows<'de, D: Deserializer<'de>, const C: usize>(d: D) -> Result<Vec<[f64; C]>, D::Error> {
+    d.deserialize_seq(VecRows::<C>)
+}
+
+/// `Option<Vec<[f64; C]>>` as [`rows`] when present (use with `#[serde(default)]`).
+///
+/// # Errors
+/// As [`rows`].
+pub fn option_rows<'de, D: Deserializer<'de>, const C: usize>(
+    d: D,
+) -> Result<Option<Vec<[f64; C]>>, D::Error> {
+    rows::<D, C>(d).map(Some)
+}

@@ -132,6 +132,18 @@ fn mesh_keys_are_checked_where_they_are_given() {
 }
 
 #[test]
+fn process_feed_bounds_take_exactly_two_numbers() {
+    // Three were read as the first two, silently.
+    let e = Config::parse("[process]\nfeed_mm_s = [4.0, 40.0, 50.0]\n", "test")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("feed_mm_s") && e.contains("expected 2 numbers, got 3"),
+        "{e}"
+    );
+}
+
+#[test]
 fn path_sizes_beyond_the_largest_part_are_named() {
     // A helix of radius 1e300 mm used to fail as "axial-speed needs a path that advances at a
     // constant rate", with the radius printed in 301 digits.

@@ -305,6 +305,21 @@ fn ascii_and_binary_stl_of_the_same_triangles_agree() {
         e.to_string(),
         "b.stl: triangle 1: truncated binary STL: the header announces 2 triangles, the file holds 1"
     );
+    // A header announcing fewer triangles than the file holds: the reader stopped at the count and
+    // the part lost a triangle without a word. Padding shorter than a record is still accepted.
+    let mut under = bin.clone();
+    under[80..84].copy_from_slice(&1u32.to_le_bytes());
+    let e =
+        Mesh::from_bytes("b.stl", MeshFormat::Stl, &under, &MeshOptions::default()).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("b.stl: header: the header announces 1 triangles, the file holds 2"),
+        "{e}"
+    );
+    let mut padded = bin.clone();
+    padded.extend([0u8; 49]);
+    let c = Mesh::from_bytes("b.stl", MeshFormat::Stl, &padded, &MeshOptions::default()).unwrap();
+    assert_eq!(c.triangles(), b.triangles());
 }
 
 #[test]

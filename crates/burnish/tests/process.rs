@@ -437,6 +437,31 @@ fn a_footprint_wider_than_the_grid_by_any_factor_is_simulated() {
     }
 }
 
+#[test]
+fn a_point_sweep_too_fine_to_finish_is_refused_before_any_work() {
+    // resolution 1e-300 m: the sub-step count saturated and the sweep ran on for ever (CLI and
+    // Python `removal`, `plan` with [process] on a mesh).
+    let grid = small_grid();
+    let pts: Vec<[Real; 3]> = (0..grid.len())
+        .map(|k| [grid.x(k % grid.nx()), grid.y(k / grid.nx()), 0.0])
+        .collect();
+    let surface = PointSurface::new(pts, vec![[0.0, 0.0, 1.0]; grid.len()], None).unwrap();
+    let traj = segment([0.0, 0.005, 0.0], [0.012, 0.005, 0.0], 2.0, 3, None);
+    let opts = SimOptions::default();
+    for res in [1e-300, 1e-9] {
+        let t0 = std::time::Instant::now();
+        let e = simulate_points(&surface, &gaussian_tool(), &traj, res, &opts).unwrap_err();
+        let m = e.to_string();
+        assert!(
+            m.contains("resolution_mm") && m.contains("sub-steps") && m.contains("20000000"),
+            "{m}"
+        );
+        assert!(t0.elapsed().as_secs_f64() < 1.0);
+    }
+    // 12 mm at 1e-5 m: 2400 sub-steps, well within the bound.
+    assert!(simulate_points(&surface, &gaussian_tool(), &traj, 1e-5, &opts).is_ok());
+}
+
 fn gaussian_tool() -> Tool {
     Tool::gaussian(1e-3, 1e-6).unwrap()
 }

@@ -147,7 +147,10 @@ fn hostile_urdfs_give_errors_naming_the_element() {
         ("no_velocity", &["joint \"j1\"", "velocity", "positive"]),
         ("loop", &["l5", "loop"]),
         ("unknown_link", &["joint \"j4\"", "l3x"]),
-        ("malformed", &["malformed"]),
+        (
+            "malformed",
+            &["malformed XML", "\"<robot\" does not end", "line"],
+        ),
         ("xacro", &["xacro", "line 4"]),
     ];
     for (file, words) in cases {

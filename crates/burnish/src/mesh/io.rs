@@ -81,6 +81,19 @@ fn stl(name: &str, bytes: &[u8]) -> Result<RawMesh> {
                 ),
             ));
         }
+        // Whole records beyond the announced count are triangles the reader would drop: a part
+        // with a piece missing. (Fewer than a record of trailing bytes is padding some writers add.)
+        if have > count {
+            return Err(Error::mesh(
+                name,
+                "header",
+                format!(
+                    "the header announces {count} triangles, the file holds {have} ({} bytes after \
+                     the announced ones); the file is damaged or its writer miscounted",
+                    bytes.len() - STL_HEADER - count * STL_RECORD
+                ),
+            ));
+        }
         expected = Some(count);
     }
     let mut cursor = Cursor::new(bytes);

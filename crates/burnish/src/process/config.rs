@@ -138,7 +138,10 @@ with_tool_keys!(
         #[serde(skip_serializing_if = "Option::is_none")]
         pub target_file: Option<std::path::PathBuf>,
         /// Feed bounds of the scheduler `[min, max]` [mm/s].
-        #[serde(skip_serializing_if = "Option::is_none")]
+        #[serde(
+            skip_serializing_if = "Option::is_none",
+            deserialize_with = "crate::exact::option::<_, 2>"
+        )]
         pub feed_mm_s: Option<[Real; 2]>,
         /// Smoothness weight of the scheduler (relative, see [`super::ScheduleOptions::smoothness`]).
         #[serde(skip_serializing_if = "Option::is_none")]

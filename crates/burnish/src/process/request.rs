@@ -46,8 +46,10 @@ pub struct SurfaceSpec {
     #[serde(rename = "type")]
     pub kind: Option<String>,
     /// Plane: x range [mm].
+    #[serde(deserialize_with = "crate::exact::option::<_, 2>")]
     pub x_mm: Option<[Real; 2]>,
     /// Plane: y range [mm].
+    #[serde(deserialize_with = "crate::exact::option::<_, 2>")]
     pub y_mm: Option<[Real; 2]>,
     /// Grid spacing (plane) or largest sub-step x 2 (points) [mm]; default: tool radius / 20.
     pub resolution_mm: Option<Real>,
@@ -56,8 +58,10 @@ pub struct SurfaceSpec {
     /// Units of the mesh file: `"mm"` (default) or `"m"`.
     pub units: Option<String>,
     /// Points: positions [mm].
+    #[serde(deserialize_with = "crate::exact::option_rows::<_, 3>")]
     pub xyz_mm: Option<Vec<[Real; 3]>>,
     /// Points: outward normals.
+    #[serde(deserialize_with = "crate::exact::option_rows::<_, 3>")]
     pub normals: Option<Vec<[Real; 3]>>,
     /// Points: area each point stands for [mm²].
     pub areas_mm2: Option<Vec<Real>>,
@@ -70,9 +74,10 @@ pub struct TrajectorySpec {
     /// Times [s].
     pub t_s: Vec<Real>,
     /// TCP positions [mm].
+    #[serde(deserialize_with = "crate::exact::rows::<_, 3>")]
     pub xyz_mm: Vec<[Real; 3]>,
     /// Tool axes (any length; pointing into the part); default `[0, 0, -1]`.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::exact::option_rows::<_, 3>")]
     pub tool_axis: Option<Vec<[Real; 3]>>,
 }
 
@@ -107,6 +112,7 @@ pub struct OptimizeSpec {
     /// The raster.
     pub raster: RasterRequest,
     /// Feed bounds `[min, max]` [mm/s].
+    #[serde(deserialize_with = "crate::exact::array::<_, 2>")]
     pub feed_mm_s: [Real; 2],
     /// Match the target up to a constant (an error map); default true.
     #[serde(default)]

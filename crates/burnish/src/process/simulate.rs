@@ -30,6 +30,10 @@ pub const DEFAULT_CONTACT_GAP: Real = 5e-5;
 /// it would meet the surface far from the TCP.
 pub const MIN_AXIS_NORMAL_COS: Real = 0.1;
 
+/// Most sub-steps of a sweep over a point or mesh surface (20 million: a 200 m tool path at a
+/// resolution of 0.02 mm; each is a neighbour query, about a second per million here).
+pub const MAX_SUBSTEPS: usize = 20_000_000;
+
 /// Options of the removal simulation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimOptions {
@@ -721,6 +725,28 @@ impl<'a, M: RemovalModel + ?Sized> PointSweep<'a, M> {
                 format!("must be positive and finite, got {}", resolution * 1e3),
             ));
         }
+        // Bounded before any work: each sub-step is a neighbour query, and a resolution of 1e-300 m
+        // made the count saturate and the sweep run on for ever.
+        let step = 0.5 * resolution;
+        let substeps: Real = traj
+            .position()
+            .windows(2)
+            .map(|w| {
+                let d = sub(w[1], w[0]);
+                (dot(d, d).sqrt() / step).ceil().max(1.0)
+            })
+            .sum();
+        if !(substeps <= MAX_SUBSTEPS as Real) {
+            return Err(Error::config(
+                "resolution_mm",
+                format!(
+                    "{} mm gives {} sub-steps of TCP travel; at most {MAX_SUBSTEPS} (raise the \
+                     resolution)",
+                    crate::error::approx(resolution * 1e3),
+                    crate::error::approx(substeps)
+                ),
+            ));
+        }
         let radius = model.support_radius();
         let gap = options.contact_gap;
         Ok(PointSweep {
@@ -730,7 +756,7 @@ impl<'a, M: RemovalModel + ?Sized> PointSweep<'a, M> {
             hash: SpatialHash::new(surface.points(), radius + gap),
             radius,
             gap,
-            step: 0.5 * resolution,
+            step,
         })
     }
 

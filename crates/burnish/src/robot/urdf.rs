@@ -262,7 +262,8 @@ fn structure_fault(text: &str) -> Option<(usize, String)> {
         }
         from = tag.end;
         match tag.kind {
-            Kind::Other => {}
+            // A malformed rest is the parser's to report.
+            Kind::Other | Kind::Unended => {}
             Kind::Close => {
                 depth = depth.saturating_sub(1);
                 root_closed |= depth == 0;

@@ -25,6 +25,8 @@ pub(super) struct Tag<'a> {
 pub(super) enum Kind {
     /// A processing instruction `<? ... ?>` or a declaration `<! ... >`.
     Other,
+    /// A tag that does not end before the end of the text (the last tag read).
+    Unended,
     /// `<a ...>`
     Open,
     /// `<a .../>`
@@ -34,7 +36,7 @@ pub(super) enum Kind {
 }
 
 /// The tags of `text` (comments and CDATA already blanked); a `>` inside a quoted attribute value
-/// does not end a tag. Stops at a tag that does not end (the parser reports it).
+/// does not end a tag. A tag that does not end is the last one read ([`Kind::Unended`]).
 pub(super) fn tags(text: &str) -> impl Iterator<Item = Tag<'_>> + '_ {
     let b = text.as_bytes();
     let mut i = 0;
@@ -43,13 +45,18 @@ pub(super) fn tags(text: &str) -> impl Iterator<Item = Tag<'_>> + '_ {
         let rest = &b[start..];
         if rest.starts_with(b"<?") || rest.starts_with(b"<!") {
             let close = if rest.starts_with(b"<?") { "?>" } else { ">" };
-            i = text[start..].find(close).map(|k| start + k + close.len())?;
+            let (end, kind) = text[start..]
+                .find(close)
+                .map_or((b.len(), Kind::Unended), |k| {
+                    (start + k + close.len(), Kind::Other)
+                });
+            i = end;
             return Some(Tag {
                 at: start,
-                end: i,
+                end,
                 name: "",
                 attrs: "",
-                kind: Kind::Other,
+                kind,
             });
         }
         let mut quote = None;
@@ -64,7 +71,14 @@ pub(super) fn tags(text: &str) -> impl Iterator<Item = Tag<'_>> + '_ {
             j += 1;
         }
         if j >= b.len() {
-            return None;
+            i = b.len();
+            return Some(Tag {
+                at: start,
+                end: b.len(),
+                name: "",
+                attrs: "",
+                kind: Kind::Unended,
+            });
         }
         i = j + 1;
         let inner = &text[start + 1..j];
@@ -347,6 +361,18 @@ fn walk(text: &str, strict: bool) -> Option<Fault> {
     for tag in tags(text) {
         match tag.kind {
             Kind::Other => {}
+            Kind::Unended if strict => {
+                let shown: String = text[tag.at..].chars().take(40).collect();
+                return Some(Fault {
+                    at: tag.at,
+                    element: "document".into(),
+                    reason: format!(
+                        "malformed XML: the tag {:?} does not end (no closing >)",
+                        shown.trim_end()
+                    ),
+                });
+            }
+            Kind::Unended => {}
             Kind::Close => {
                 let open = stack.pop()?;
                 if strict && open.name != tag.name {
