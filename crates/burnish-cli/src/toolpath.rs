@@ -144,7 +144,11 @@ pub fn run(a: &ToolpathArgs) -> Result<String> {
         ..MeshOptions::default()
     };
     let mesh = Mesh::load(&a.part, &options)?;
-    let job = plan(&mesh, &request).with_context(|| format!("planning on {}", a.part.display()))?;
+    // Mesh errors name the file already; the others (tool and planner keys) get it here.
+    let job = plan(&mesh, &request).map_err(|e| match e {
+        e @ burnish::Error::Mesh { .. } => anyhow::Error::new(e),
+        e => anyhow::Error::new(e).context(format!("planning on {}", a.part.display())),
+    })?;
     let rows = job.rows()?;
     let mut csv = csv::Writer::from_writer(Vec::new());
     for r in &rows {
@@ -164,7 +168,7 @@ pub fn run(a: &ToolpathArgs) -> Result<String> {
     let f = &summary.fidelity;
     let d = &summary.mesh.defects;
     Ok(format!(
-        "{}: {} triangles, {} vertices; {} boundary loop(s), {} non-manifold edge(s), {} degenerate triangle(s)\n\
+        "{}: {} triangles, {} vertices; {} boundary loop(s), {} non-manifold edge(s), {} inconsistently wound edge(s), {} degenerate triangle(s)\n\
          {} planner: {} pass(es), {} points, {:.1} mm of passes, travel {:.1} -> {:.1} mm\n\
          smooth passes: within {:.4} mm of the mesh, tool axis within {:.3} deg of the mesh normal, |ds/ds_arc - 1| <= {:.1e}\n\
          wrote {}/toolpath.csv, toolpath.json, toolpath.svg\n",
@@ -173,6 +177,7 @@ pub fn run(a: &ToolpathArgs) -> Result<String> {
         summary.mesh.vertices,
         d.boundary_loops,
         d.non_manifold_edges,
+        d.inconsistent_edges,
         d.degenerate_triangles,
         request.planner.planner.name(),
         summary.passes,

@@ -489,6 +489,36 @@ fn a_planner_that_misses_the_part_is_an_error_naming_the_file() {
     );
 }
 
+#[test]
+fn a_mesh_wound_inconsistently_is_refused_naming_the_edge_count() {
+    // One triangle of a plate flipped: the passes were cut in two there and the run said nothing;
+    // many flipped made NaN knots ("t: node 2 is not finite").
+    let (n, step) = (21usize, 5.0);
+    let v: Vec<[f64; 3]> = (0..n * n)
+        .map(|k| [step * (k / n) as f64, step * (k % n) as f64, 0.0])
+        .collect();
+    let mut t = Vec::new();
+    for i in 0..n - 1 {
+        for j in 0..n - 1 {
+            let (k, m) = ((i * n + j) as u32, n as u32);
+            t.push([k, k + m, k + m + 1]);
+            t.push([k, k + m + 1, k + 1]);
+        }
+    }
+    let good = Mesh::from_triangles("plate", &v, &t, &MeshOptions::default()).unwrap();
+    let r = request(PlannerKind::Raster, 10.0, 1.0);
+    assert!(plan(&good, &r).is_ok());
+    t[200].swap(1, 2);
+    let flipped = Mesh::from_triangles("plate", &v, &t, &MeshOptions::default()).unwrap();
+    // Triangle 200 is at the plate's edge: two of its edges are shared.
+    assert_eq!(flipped.defects().inconsistent_edges, 2);
+    let e = plan(&flipped, &r).unwrap_err().to_string();
+    assert!(
+        e.starts_with("plate: winding: 2 edge(s) join triangles wound in opposite directions"),
+        "{e}"
+    );
+}
+
 /// A 100 x 60 mm plate (2 mm grid) with a 20 x 20 mm hole at x in [40, 60], y in [20, 40].
 fn holed_plate() -> Mesh {
     let (nx, ny) = (51, 31);

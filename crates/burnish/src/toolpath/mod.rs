@@ -192,9 +192,25 @@ pub fn measure(mesh: &Mesh, curves: &[PassCurve], standoff: Real) -> Fidelity {
 /// Plans a whole job on a mesh: passes, order, curves, measurements.
 ///
 /// # Errors
-/// The errors of [`plan_passes`], [`ToolParams::check`] and [`PassCurve::fit`].
+/// [`crate::Error::Mesh`] for a mesh whose triangles are not wound consistently (the slices chain
+/// head to tail, and the vertex normals are sums, only on a consistent one: a flipped triangle cut
+/// the passes there, many made NaN); the errors of [`plan_passes`], [`ToolParams::check`] and
+/// [`PassCurve::fit`].
 pub fn plan(mesh: &Mesh, request: &ToolpathRequest) -> Result<Toolpath> {
     request.tool.check()?;
+    let bad = mesh.defects().inconsistent_edges;
+    if bad > 0 {
+        return Err(crate::Error::mesh(
+            mesh.name(),
+            "winding",
+            format!(
+                "{bad} edge(s) join triangles wound in opposite directions (their normals \
+                 disagree), so passes and tool axes would break there; orient the faces \
+                 consistently first (trimesh.repair.fix_winding, or MeshLab's \"Re-Orient all \
+                 faces coherently\")"
+            ),
+        ));
+    }
     let mut passes = plan_passes(mesh, &request.planner)?;
     let travel = order_passes(mesh, &mut passes)?;
     let standoff = request.tool.standoff_mm * 1e-3;
