@@ -140,7 +140,7 @@ def test_bad_requests_name_the_key():
 
     raises(r"^tool\.peak_rate_um_s", {"footprint": "gaussian", "sigma_mm": 2.0}, PLANE, traj)
     raises(r"^tool\.sigma: unknown field `sigma`", {"footprint": "gaussian", "sigma": 2.0}, PLANE, traj)
-    raises(r"^surface\.x_mm: invalid length 3", GAUSSIAN, dict(PLANE, x_mm=[0, 1, 2]), traj)
+    raises(r"^surface\.x_mm: expected 2 numbers, got 3", GAUSSIAN, dict(PLANE, x_mm=[0, 1, 2]), traj)
     raises(r"^trajectory\.speed: unknown field", GAUSSIAN, PLANE, dict(traj, speed=3))
     raises(r"^trajectory\.xyz_mm: expected shape \(N, 3\), got \(81, 2\)", GAUSSIAN, PLANE,
            dict(traj, xyz_mm=traj["xyz_mm"][:, :2]))
