@@ -122,7 +122,7 @@ pub enum Error {
         inner: Box<Error>,
     },
     /// No timing satisfies the limits along a path (a time-optimal scaling's request is impossible).
-    #[error("infeasible at path parameter s = {s}: {reason}")]
+    #[error("infeasible at path parameter s = {}: {reason}", approx(*s))]
     Infeasible {
         /// Where along the path [unit of s].
         s: Real,

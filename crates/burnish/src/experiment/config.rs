@@ -1419,9 +1419,14 @@ impl Config {
             return Ok(None);
         };
         // The tool's own errors name the bare key; in the experiment file it sits in [process].
+        // (Keys that name the section already are kept: "process: process.depth_um" was doubled.)
         let in_section = |e: Error| match e {
-            Error::Config { key, reason } if !key.starts_with("process") => Error::Config {
-                key: format!("process.{key}"),
+            Error::Config { key, reason } => Error::Config {
+                key: if key.starts_with("process.") {
+                    key
+                } else {
+                    format!("process.{key}")
+                },
                 reason,
             },
             e => e.within("process"),

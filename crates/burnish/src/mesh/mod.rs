@@ -272,7 +272,8 @@ impl Mesh {
                 name,
                 "units",
                 format!(
-                    "the part is {size:.3} m across in \"{units}\"; that is no robot cell's part (are the units \"mm\"?)"
+                    "the part is {} m across in \"{units}\"; that is no robot cell's part (are the units \"mm\"?)",
+                    crate::error::approx(size)
                 ),
             ));
         }

@@ -184,7 +184,14 @@ impl ProcessSection {
                 Some(d) if d.is_finite() && d > 0.0 => Ok(Some(ScheduleTarget::Uniform(d * 1e-6))),
                 other => Err(Error::config(
                     "process.depth_um",
-                    format!("target = \"uniform\" needs a positive depth_um, got {other:?}"),
+                    match other {
+                        Some(d) => format!(
+                            "target = \"uniform\" needs a positive depth_um, got {}",
+                            crate::error::num(d)
+                        ),
+                        None => "target = \"uniform\" needs a positive depth_um; none is given"
+                            .to_string(),
+                    },
                 )),
             },
             (Some(t), None) => Err(Error::config(
@@ -433,5 +440,18 @@ mod tests {
             toml::from_str("footprint = \"gaussian\"\nsigma_mm = 2.0\npeak_rate_um_s = 1").unwrap();
         assert!((p.resolution().unwrap() - 2e-4).abs() < 1e-18);
         assert_eq!(p.schedule_target().unwrap(), None);
+    }
+
+    #[test]
+    fn a_bad_uniform_depth_is_shown_as_written() {
+        // It printed Rust's `Some(0.0)` and `None`.
+        let base =
+            "footprint = \"gaussian\"\nsigma_mm = 2.0\npeak_rate_um_s = 1\ntarget = \"uniform\"\n";
+        let p: ProcessSection = toml::from_str(&format!("{base}depth_um = 0.0")).unwrap();
+        let e = p.schedule_target().unwrap_err().to_string();
+        assert!(e.ends_with("needs a positive depth_um, got 0"), "{e}");
+        let p: ProcessSection = toml::from_str(base).unwrap();
+        let e = p.schedule_target().unwrap_err().to_string();
+        assert!(e.ends_with("none is given"), "{e}");
     }
 }

@@ -72,7 +72,10 @@ impl RasterSpec {
         if lines > MAX_RASTER_POINTS as Real {
             return Err(Error::config(
                 "raster.line_spacing_mm",
-                format!("{lines} passes are too many"),
+                format!(
+                    "{} passes are too many (at most {MAX_RASTER_POINTS})",
+                    crate::error::approx(lines)
+                ),
             ));
         }
         let lines = lines as usize;

@@ -52,10 +52,10 @@ impl PlaneGrid {
                     format!(
                         "{} mm gives {n:.3e} grid points along {} over [{}, {}] mm, more than the \
                          limit of {MAX_GRID_POINTS}; use a coarser resolution",
-                        spacing * 1e3,
+                        crate::error::approx(spacing * 1e3),
                         &key[..1],
-                        r[0] * 1e3,
-                        r[1] * 1e3
+                        crate::error::approx(r[0] * 1e3),
+                        crate::error::approx(r[1] * 1e3)
                     ),
                 ));
             }

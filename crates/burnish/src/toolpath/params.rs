@@ -146,7 +146,7 @@ pub(crate) fn positive(key: &str, v: Real) -> Result<Real> {
     } else {
         Err(Error::config(
             key,
-            format!("must be finite and positive, got {v}"),
+            format!("must be finite and positive, got {}", crate::error::num(v)),
         ))
     }
 }
@@ -157,7 +157,10 @@ pub(crate) fn non_negative(key: &str, v: Real) -> Result<Real> {
     } else {
         Err(Error::config(
             key,
-            format!("must be finite and not negative, got {v}"),
+            format!(
+                "must be finite and not negative, got {}",
+                crate::error::num(v)
+            ),
         ))
     }
 }
@@ -188,7 +191,7 @@ impl PlannerParams {
                         "cross_angle_deg",
                         format!(
                             "must be finite and not a multiple of 180, got {}",
-                            self.cross_angle_deg
+                            crate::error::num(self.cross_angle_deg)
                         ),
                     ));
                 }
@@ -289,7 +292,10 @@ impl ToolParams {
         if step > 180.0 || (360.0 / step).fract().abs() > 1e-9 {
             return Err(Error::config(
                 "spin_step_deg",
-                format!("must divide 360 into a whole number of steps, got {step}"),
+                format!(
+                    "must divide 360 into a whole number of steps, got {}",
+                    crate::error::num(step)
+                ),
             ));
         }
         positive("speed_mm_s", self.speed_mm_s)?;

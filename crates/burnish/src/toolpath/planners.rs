@@ -117,7 +117,10 @@ fn resample(knots: &[Knot], spacing: Real, out: &mut Vec<ContactPoint>) -> Resul
     if !(expected < MAX_POINTS as Real) || out.len() + expected as usize > MAX_POINTS {
         return Err(Error::config(
             "point_spacing_mm",
-            format!("{} mm gives more than {MAX_POINTS} points", spacing * 1e3),
+            format!(
+                "{} mm gives more than {MAX_POINTS} points",
+                crate::error::approx(spacing * 1e3)
+            ),
         ));
     }
     let point = |k: &Knot, k2: &Knot, lam: Real| {
@@ -280,7 +283,10 @@ fn centred(lo: Real, span: Real, spacing: Real) -> Result<Vec<Real>> {
     if !(count < MAX_POINTS as Real) {
         return Err(Error::config(
             "line_spacing_mm",
-            format!("{} mm gives more than {MAX_POINTS} passes", spacing * 1e3),
+            format!(
+                "{} mm gives more than {MAX_POINTS} passes",
+                crate::error::approx(spacing * 1e3)
+            ),
         ));
     }
     let count = count as usize;
@@ -584,7 +590,7 @@ fn spiral(mesh: &Mesh, params: &PlannerParams) -> Result<Vec<Pass>> {
             "spiral",
             format!(
                 "the part is shorter along the axis than one pitch ({} mm)",
-                params.pitch_mm
+                crate::error::num(params.pitch_mm)
             ),
         ));
     }
@@ -599,7 +605,8 @@ fn spiral(mesh: &Mesh, params: &PlannerParams) -> Result<Vec<Pass>> {
             "pitch_mm",
             format!(
                 "{} mm with point_spacing_mm = {} mm needs about {casts:.3e} ray casts ({turns:.0} turns), more than {MAX_POINTS}",
-                params.pitch_mm, params.point_spacing_mm
+                crate::error::num(params.pitch_mm),
+                crate::error::num(params.point_spacing_mm)
             ),
         ));
     }

@@ -267,7 +267,7 @@ fn plan_spin_impl(
             "spin_step_deg",
             format!(
                 "must divide 360 deg into at most {MAX_SPIN_SAMPLES} steps, got {} deg",
-                options.step.to_degrees()
+                crate::error::approx(options.step.to_degrees())
             ),
         ));
     }

@@ -110,8 +110,10 @@ pub fn time_joint_spline(
         return Err(Error::invalid(
             "sample_dt_s",
             format!(
-                "{dt} s gives {:.3e} samples over {duration} s, more than {MAX_TIMING_SAMPLES:e}",
-                duration / dt
+                "{} s gives {:.3e} samples over {} s, more than {MAX_TIMING_SAMPLES:e}",
+                crate::error::num(dt),
+                duration / dt,
+                crate::error::approx(duration)
             ),
         ));
     }
