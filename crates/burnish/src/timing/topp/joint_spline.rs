@@ -324,7 +324,7 @@ mod tests {
         let e = msg(&s, &q, &lim, &opt, 0.0);
         assert_eq!(e, "sample_dt_s: must be finite and positive, got 0");
         let e = msg(&s, &q, &lim, &opt, 1e-12);
-        assert!(e.starts_with("sample_dt_s: 0.000000000001 s gives"), "{e}");
+        assert!(e.starts_with("sample_dt_s: 1e-12 s gives"), "{e}");
         let mut slow = lim;
         slow.qd_max[2] = -1.0;
         let e = msg(&s, &q, &slow, &opt, 0.01);
