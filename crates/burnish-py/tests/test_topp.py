@@ -201,7 +201,7 @@ NAN_JERK[1] = np.nan
     ({"gridpoints": 1}, r"^gridpoints: must lie in \[2, 100000\], got 1$"),
     ({"gridpoints": -3}, r"^gridpoints: must be 2 or more, got -3$"),
     ({"sample_dt_s": 0.0}, r"^sample_dt_s: must be finite and positive, got 0$"),
-    ({"sample_dt_s": 1e-9}, r"^sample_dt_s: 1e-9 s gives .* samples over .* s, more than 1e7$"),
+    ({"sample_dt_s": 1e-9}, r"^sample_dt_s: 0.000000001 s gives .* samples over .* s, more than 1e7$"),
 ])
 def test_bad_requests_raise_burnish_error_naming_the_argument(change, message):
     with pytest.raises(burnish.BurnishError, match=message):
