@@ -12,11 +12,36 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_burnish"))
 }
 
-fn tempdir(name: &str) -> PathBuf {
+/// A fresh temporary directory, removed when the test passes (kept for inspection when it fails):
+/// the suite writes about 2 GB of plans and reports, which filled the disk when left behind.
+struct TempDir(PathBuf);
+
+impl std::ops::Deref for TempDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for TempDir {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+fn tempdir(name: &str) -> TempDir {
     let dir = std::env::temp_dir().join(format!("burnish-robust-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    dir
+    TempDir(dir)
 }
 
 fn run_in(dir: &Path, args: &[&str]) -> Output {
