@@ -41,6 +41,8 @@ struct Input {
 }
 
 /// Flattens `[[dof] x n]` row-major, checking every row has `dof` values.
+use burnish::interp::MAX_ABS_VALUE;
+
 fn flatten(name: &str, rows: &[Vec<f64>], dof: usize, n: usize) -> Result<Vec<f64>> {
     if rows.len() != n {
         bail!(
@@ -54,6 +56,16 @@ fn flatten(name: &str, rows: &[Vec<f64>], dof: usize, n: usize) -> Result<Vec<f6
             bail!(
                 "{name}[{i}]: has {} values, expected {dof} (the length of q[0])",
                 r.len()
+            );
+        }
+        // The library's B-spline leaves finite values unscanned for speed; a request's values are
+        // checked here, where the JSON parse costs far more (a node of 1e300 gave coefficients of
+        // 3e300 and exit 0).
+        if let Some(j) = r.iter().position(|v| !(v.abs() <= MAX_ABS_VALUE)) {
+            bail!(
+                "{name}[{i}][{j}]: {} is beyond {} in magnitude",
+                burnish::error::num(r[j]),
+                burnish::error::approx(MAX_ABS_VALUE)
             );
         }
         out.extend_from_slice(r);

@@ -706,3 +706,37 @@ fn usage_errors_are_status_2_and_help_is_0() {
     assert_eq!(o.status.code(), Some(0));
     assert!(String::from_utf8(o.stdout).unwrap().contains("Exit status"));
 }
+
+#[test]
+fn huge_finite_request_values_are_named_not_computed() {
+    // Each of these used to answer with exit 0: spline coefficients of 3e300, a removal of 1e299 um,
+    // all depths 0 for a sample 1e300 mm away.
+    let cases: [(&[&str], &str, &str); 4] = [
+        (
+            &["interp"],
+            r#"{"method":"bspline","degree":5,"t":[0,1,2,3,4,5,6],"q":[[0],[1],[0],[1e300],[0],[1],[0]],"eval":[0.5]}"#,
+            "q[3][0]: 1e300 is beyond 1e100",
+        ),
+        (
+            &["topp"],
+            r#"{"s":[0,0.5,1],"q":[[0,0,0,0,0,0],[0.5,0.2,0.1,0,0,0],[1e300,0.3,0.2,0.1,0,0]],"limits":{"qd_max":[1,1,1,1,1,1],"qdd_max":[2,2,2,2,2,2]}}"#,
+            "q[2][0]: 1e300 rad",
+        ),
+        (
+            &["removal"],
+            r#"{"tool":{"footprint":"gaussian","sigma_mm":2,"peak_rate_um_s":1},"surface":{"type":"plane","x_mm":[0,40],"y_mm":[0,10]},"trajectory":{"t_s":[0,1e300],"xyz_mm":[[0,5,0],[40,5,0]]}}"#,
+            "trajectory.t_s[1]: 1e300 s",
+        ),
+        (
+            &["removal"],
+            r#"{"tool":{"footprint":"gaussian","sigma_mm":1e300,"peak_rate_um_s":1},"surface":{"type":"plane","x_mm":[0,40],"y_mm":[0,10]},"trajectory":{"t_s":[0,1],"xyz_mm":[[0,5,0],[40,5,0]]}}"#,
+            "tool.sigma_mm: 1e300 mm is beyond",
+        ),
+    ];
+    for (args, input, says) in cases {
+        let o = with_stdin_bytes(args, input.as_bytes());
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}

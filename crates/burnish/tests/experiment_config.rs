@@ -308,3 +308,61 @@ fn the_feed_law_times_the_example_panels_tool_path_and_rests_at_its_corners() {
         "{at_feed} ms at the feed"
     );
 }
+
+#[test]
+fn timing_and_node_keys_are_named_as_written_and_bounded() {
+    // The timing limits went to the time scaling converted to SI and came back under its names
+    // ("limits.qdd_max[2]: 1.7453292519943297e298", "limits.tcp_speed_max ... 1e297"), and a feed
+    // of 1e-6 mm/s failed as "certify_period"; a node spacing of 1e300 mm gave a two-node helix.
+    let arc = "[path]\ntype = \"arc\"\nradius_mm = 50.0\nsweep_deg = 90.0\n";
+    for (tail, key, says) in [
+        (
+            "[timing]\nlaw = \"feed\"\nspeed_mm_s = 1e300\n",
+            "timing.speed_mm_s",
+            "1e300 mm/s is outside",
+        ),
+        (
+            "[timing]\nlaw = \"feed\"\nspeed_mm_s = 1e-6\n",
+            "timing.speed_mm_s",
+            "raise the feed",
+        ),
+        (
+            "[timing]\nlaw = \"feed\"\nspeed_mm_s = 20.0\nmax_accel_deg_s2 = [100.0, 100.0, 1e300, 100.0, 100.0, 100.0]\n",
+            "timing.max_accel_deg_s2[2]",
+            "1e300 deg/s² is outside",
+        ),
+        (
+            "[timing]\nlaw = \"time-optimal\"\nmax_tcp_speed_mm_s = 1e-300\n",
+            "timing.max_tcp_speed_mm_s",
+            "1e-300 mm/s is outside",
+        ),
+        (
+            "[nodes]\nspacing_mm = 1e300\n",
+            "nodes.spacing_mm",
+            "longer than",
+        ),
+    ] {
+        let text = format!("{arc}{tail}");
+        let err = Config::parse(&text, "test")
+            .and_then(|c| c.build().map(|_| ()))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(key) && err.contains(says), "{tail:?}: {err}");
+        assert!(
+            !err.contains("limits.") && !err.contains("certify"),
+            "{err}"
+        );
+    }
+    // Ordinary values of the same keys build.
+    let ok = format!(
+        "{arc}[timing]\nlaw = \"feed\"\nspeed_mm_s = 20.0\nmax_accel_deg_s2 = [100.0, 100.0, 100.0, 100.0, 100.0, 100.0]\n[nodes]\nspacing_mm = 5.0\n"
+    );
+    Config::parse(&ok, "test").unwrap().build().unwrap();
+}
+
+#[test]
+fn the_default_max_step_prints_as_written() {
+    // It was 29.999999999999996 in --print-config (a degrees-radians round trip).
+    let text = Config::default().to_toml();
+    assert!(text.contains("max_step_deg = 30.0"), "{text}");
+}

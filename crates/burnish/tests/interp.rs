@@ -874,3 +874,33 @@ fn bad_input_is_an_invalid_input_error() {
         assert_eq!(invalid(Lspb::with_blend_time(&t, &y, 1, b)).0, "blend_time");
     }
 }
+
+#[test]
+fn node_gaps_and_magnitudes_beyond_the_arithmetic_are_named() {
+    // t = [0..5, 1e300] failed as "pivot 0e0 in column 7", t = [0, 1e-300, ...] as "pivot inf",
+    // and an end speed of 1e300 gave coefficients of 3e300.
+    let y: Vec<Real> = (0..7).map(|i| (i % 2) as Real).collect();
+    let zeros = [0.0, 0.0];
+    let mut t: Vec<Real> = (0..7).map(Real::from).collect();
+    t[6] = 1e300;
+    let err = BSpline::interpolate(&t, &y, 1, 5, &zeros, &zeros)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("smallest gap") && err.contains("t[6] = 1e300"),
+        "{err}"
+    );
+    let t: Vec<Real> = (0..7).map(|i| i as Real * 1e-300).collect();
+    let err = BSpline::interpolate(&t, &y, 1, 5, &zeros, &zeros)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("at least 1e-20"), "{err}");
+    let t: Vec<Real> = (0..7).map(Real::from).collect();
+    let err = BSpline::interpolate(&t, &y, 1, 5, &[1e300, 0.0], &zeros)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("start") && err.contains("1e300"), "{err}");
+    // A graded mesh within the bound still interpolates.
+    let t: Vec<Real> = (0..7).map(|i| 10f64.powi(i)).collect();
+    assert!(BSpline::interpolate(&t, &y, 1, 5, &zeros, &zeros).is_ok());
+}

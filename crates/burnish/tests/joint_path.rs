@@ -180,3 +180,29 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn joint_values_and_parameter_gaps_beyond_the_arithmetic_are_named() {
+    // A node of 1e300 rad, or s = [0, 0.5, 1e300], came back from the time scaling as "infeasible
+    // at s = 0" (or at s = 4.98e299), naming neither the node nor the value.
+    let q = |x: Real| {
+        vec![
+            Joints::zeros(),
+            Joints::from([0.5, 0.2, 0.1, 0.0, 0.0, 0.0]),
+            Joints::from([x, 0.3, 0.2, 0.1, 0.0, 0.0]),
+        ]
+    };
+    let bc = EndCondition::NotAKnot;
+    let err = CubicSplinePath::new(&[0.0, 0.5, 1.0], &q(1e300), bc, bc)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("q[2][0]") && err.contains("1e300 rad"),
+        "{err}"
+    );
+    let err = CubicSplinePath::new(&[0.0, 0.5, 1e300], &q(1.0), bc, bc)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("s[2] = 1e300"), "{err}");
+    assert!(CubicSplinePath::new(&[0.0, 0.5, 1.0], &q(1.0), bc, bc).is_ok());
+}

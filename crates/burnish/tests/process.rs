@@ -675,3 +675,84 @@ fn a_uniform_target_is_met_in_depth_and_flattened_at_the_edges() {
     let edge = s.feed[raster.pass_starts[0] + 20];
     assert!(edge < mid, "edge {edge} middle {mid}");
 }
+
+#[test]
+fn huge_or_tiny_process_values_are_refused_by_their_keys() {
+    use burnish::process::config::{ProcessSection, ToolSpec};
+    // Each of these was accepted and gave nonsense with exit 0 (a 1x1 grid with coverage 1, a
+    // removal of 1e299 um, all depths 0).
+    let gauss = |sigma: Real, rate: Real| ToolSpec {
+        footprint: "gaussian".into(),
+        sigma_mm: Some(sigma),
+        peak_rate_um_s: Some(rate),
+        ..ToolSpec::default()
+    };
+    for (spec, key, says) in [
+        (gauss(1e300, 1.0), "sigma_mm", "1e300 mm is beyond 10000 mm"),
+        (
+            gauss(1e-300, 1.0),
+            "sigma_mm",
+            "1e-300 mm is below 0.001 mm",
+        ),
+        (gauss(2.0, 1e300), "peak_rate_um_s", "1e300 um/s is beyond"),
+        (
+            ToolSpec {
+                footprint: "flat".into(),
+                radius_mm: Some(5.0),
+                force_n: Some(1e300),
+                ..ToolSpec::default()
+            },
+            "force_n",
+            "1e300 N is beyond",
+        ),
+    ] {
+        let err = spec.tool().unwrap_err().to_string();
+        assert!(err.contains(key) && err.contains(says), "{err}");
+    }
+    assert!(gauss(2.0, 1.0).tool().is_ok());
+
+    let mut p = ProcessSection {
+        footprint: "gaussian".into(),
+        sigma_mm: Some(2.0),
+        peak_rate_um_s: Some(1.0),
+        target: Some("uniform".into()),
+        depth_um: Some(1e300),
+        ..ProcessSection::default()
+    };
+    let err = p.schedule_target().unwrap_err().to_string();
+    assert!(
+        err.contains("process.depth_um") && err.contains("1e300 um"),
+        "{err}"
+    );
+    p.depth_um = Some(0.3);
+    assert!(p.schedule_target().unwrap().is_some());
+    p.resolution_mm = Some(1e300);
+    let err = p.resolution().unwrap_err().to_string();
+    assert!(
+        err.contains("process.resolution_mm") && err.contains("1e300 mm"),
+        "{err}"
+    );
+    p.feed_mm_s = Some([4.0, 1e300]);
+    let err = p.feed_bounds([1e-3, 1e-2]).unwrap_err().to_string();
+    assert!(
+        err.contains("feed_mm_s") && err.contains("1e300 mm/s"),
+        "{err}"
+    );
+
+    // The trajectory and points of a request, by sample and coordinate.
+    let err = TcpTrajectory::new(vec![0.0, 1e300], vec![[0.0; 3]; 2], None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("trajectory.t_s[1]") && err.contains("1e300 s"),
+        "{err}"
+    );
+    let err = TcpTrajectory::new(vec![0.0, 1.0], vec![[0.0; 3], [1e297, 0.0, 0.0]], None)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("trajectory.xyz_mm[1][0]"), "{err}");
+    let err = PointSurface::new(vec![[0.0, 0.0, -1e10]], vec![[0.0, 0.0, 1.0]], None)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("surface.xyz_mm[0][2]"), "{err}");
+}

@@ -638,3 +638,70 @@ fn spacings_that_imply_too_much_work_are_refused_before_it_starts() {
         );
     }
 }
+
+#[test]
+fn planner_and_tool_values_beyond_any_part_are_named() {
+    use burnish::toolpath::{PlannerParams, ToolParams};
+    // Each was accepted and failed later as "the planner finds no pass", or passed silently.
+    let d = PlannerParams::default();
+    for (p, key, says) in [
+        (
+            PlannerParams {
+                line_spacing_mm: 1e300,
+                ..d.clone()
+            },
+            "line_spacing_mm",
+            "1e300 mm is beyond 20000 mm",
+        ),
+        (
+            PlannerParams {
+                point_spacing_mm: 1e300,
+                ..d.clone()
+            },
+            "point_spacing_mm",
+            "beyond 20000 mm",
+        ),
+        (
+            PlannerParams {
+                direction_deg: 1e300,
+                ..d.clone()
+            },
+            "direction_deg",
+            "within +-360",
+        ),
+        (
+            PlannerParams {
+                planner: PlannerKind::Spiral,
+                axis_point_mm: [1e300, 0.0, 0.0],
+                ..d.clone()
+            },
+            "axis_point_mm[0]",
+            "1e300 mm",
+        ),
+    ] {
+        let err = p.check().unwrap_err().to_string();
+        assert!(err.contains(key) && err.contains(says), "{err}");
+    }
+    d.check().unwrap();
+    let t = ToolParams::default();
+    for (tool, key) in [
+        (
+            ToolParams {
+                speed_mm_s: 1e300,
+                ..t.clone()
+            },
+            "speed_mm_s",
+        ),
+        (
+            ToolParams {
+                blend_time_s: 1e300,
+                ..t.clone()
+            },
+            "blend_time_s",
+        ),
+    ] {
+        let err = tool.check().unwrap_err().to_string();
+        assert!(err.contains(key) && err.contains("1e300"), "{err}");
+    }
+    t.check().unwrap();
+}

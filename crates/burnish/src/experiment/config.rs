@@ -19,7 +19,9 @@ use super::bounds;
 use super::methods::{
     DEFAULT_LIMIT_CHECK_PERIOD_S, DEFAULT_SAMPLE_PERIOD_S, MethodKind, MethodOptions,
 };
-use crate::error::{Error, Result, num, quote, toml_error};
+use crate::error::{Error, Result, approx, num, quote, toml_error};
+// Path lengths and coordinates [mm] within the largest part: the toolpath keys' bound, so that a huge
+// finite value is named where it is given, not as a non-finite sample further on.
 use crate::exact;
 use crate::math::{Joints, Real, Vec3, pose_from_xyz_rpy};
 use crate::nodes::{NodeOptions, NodeRates};
@@ -29,6 +31,7 @@ use crate::path::{
 };
 use crate::robot::Robot;
 use crate::timing::{Profile, TimeLaw, Timing};
+use crate::toolpath::params::within_part;
 use crate::toolpath::{MeshPathSpec, PlannerKind, PlannerParams, Spacing, ToolParams};
 
 /// The paper's speed along the helix axis, the default of the speed laws [mm/s].
@@ -659,7 +662,7 @@ impl Default for NodesSection {
         NodesSection {
             count: None,
             spacing_mm: None,
-            max_step_deg: d.max_step.to_degrees(),
+            max_step_deg: crate::nodes::DEFAULT_MAX_STEP_DEG,
             max_condition: d.max_condition,
             start_reference_deg: [0.0; 6],
             rates: "exact".into(),
@@ -1091,6 +1094,16 @@ impl Config {
             (Some(c), None) => c,
             (None, Some(d)) => {
                 positive("nodes.spacing_mm", d)?;
+                if d * 1e-3 > path.length() {
+                    return Err(Error::config(
+                        "nodes.spacing_mm",
+                        format!(
+                            "{} mm is longer than the {} mm path; at most its length",
+                            num(d),
+                            approx(path.length() * 1e3)
+                        ),
+                    ));
+                }
                 let c = (path.length() / (d * 1e-3)).ceil() + 1.0;
                 if !(c <= bounds::MAX_NODES as Real) {
                     return Err(Error::config(
@@ -1743,9 +1756,23 @@ impl Config {
             let v = t
                 .speed_mm_s
                 .ok_or_else(|| Error::config("timing.speed_mm_s", "law \"feed\" needs the feed"))?;
-            Law::Feed {
-                speed: positive("timing.speed_mm_s", v)? * 1e-3,
+            let speed = in_limit_range("timing.speed_mm_s", v, 1e-3, "mm/s")?;
+            // The motion must fit the longest one the samplers take; a feed of 1e-6 mm/s was
+            // refused later under the internal name certify_period.
+            let duration = path.length() / speed;
+            if duration > crate::experiment::bounds::MAX_DURATION_S {
+                return Err(Error::config(
+                    "timing.speed_mm_s",
+                    format!(
+                        "{} mm/s takes {} s over the {} mm path, longer than {} s; raise the feed",
+                        num(v),
+                        approx(duration),
+                        approx(path.length() * 1e3),
+                        num(crate::experiment::bounds::MAX_DURATION_S)
+                    ),
+                ));
             }
+            Law::Feed { speed }
         } else {
             if t.speed_mm_s.is_some() {
                 return Err(Error::config(
@@ -1757,8 +1784,13 @@ impl Config {
         };
         let mut limits = Limits::from_robot(robot);
         let deg = |key: &str, v: [Real; 6]| -> Result<Joints> {
+            let unit = if key.ends_with("s3") {
+                "deg/s³"
+            } else {
+                "deg/s²"
+            };
             for (j, x) in v.iter().enumerate() {
-                positive(&format!("timing.{key}[{j}]"), *x)?;
+                in_limit_range(&format!("timing.{key}[{j}]"), *x, 1f64.to_radians(), unit)?;
             }
             Ok(Joints::from(v.map(Real::to_radians)))
         };
@@ -1793,7 +1825,12 @@ impl Config {
             }
         }
         if let Some(v) = t.max_tcp_speed_mm_s {
-            limits.tcp_speed_max = Some(positive("timing.max_tcp_speed_mm_s", v)? * 1e-3);
+            limits.tcp_speed_max = Some(in_limit_range(
+                "timing.max_tcp_speed_mm_s",
+                v,
+                1e-3,
+                "mm/s",
+            )?);
         }
         let options = Options {
             gridpoints: t.gridpoints,
@@ -2038,26 +2075,34 @@ fn finite(key: &str, v: Real) -> Result<Real> {
     }
 }
 
-/// A path length or coordinate [mm] within the largest part ([`crate::mesh::MAX_PART_SIZE_M`]),
-/// so that a huge finite value is named here, not further on as a path that is not what its law
-/// needs or as a non-finite sample.
-fn within_part(key: &str, v: Real) -> Result<Real> {
-    let max_mm = crate::mesh::MAX_PART_SIZE_M * 1e3;
-    if v.abs() > max_mm {
-        return Err(Error::config(
-            key,
-            format!("{v:e} mm is beyond {max_mm} mm, the largest part"),
-        ));
-    }
-    Ok(v)
-}
-
 /// [`within_part`] for each coordinate of a point [mm].
 fn within_part3(key: &str, v: &[Real; 3]) -> Result<()> {
     for (i, &x) in v.iter().enumerate() {
         within_part(&format!("{key}[{i}]"), x)?;
     }
     Ok(())
+}
+
+/// A limit given in the unit of its key (`to_si` converts it), checked against the range the time
+/// scaling takes ([`crate::timing::topp::LIMIT_RANGE`], SI) in that unit, so that the message names
+/// the user's key and value and not the converted limit (`limits.qdd_max[2]: 1.745e298`). Returns
+/// the SI value.
+fn in_limit_range(key: &str, v: Real, to_si: Real, unit: &str) -> Result<Real> {
+    let v = positive(key, v)?;
+    let (lo, hi) = crate::timing::topp::LIMIT_RANGE;
+    let si = v * to_si;
+    if si < lo || si > hi {
+        return Err(Error::config(
+            key,
+            format!(
+                "{} {unit} is outside {} to {} {unit}",
+                num(v),
+                approx(lo / to_si),
+                approx(hi / to_si)
+            ),
+        ));
+    }
+    Ok(si)
 }
 
 fn positive(key: &str, v: Real) -> Result<Real> {

@@ -178,6 +178,7 @@ pub fn run_setup(config: Config, setup: Setup, progress: &dyn Progress) -> Resul
         Some(process) => {
             progress.stage(&format!("removal of {} methods on the part", methods.len()));
             let r = method_removal(&setup, process, &methods)
+                .map_err(|e| resolution_error(e, process))
                 .map_err(|e| e.within("evaluating the removal ([process])"))?;
             times.removal_s = Some(start.elapsed().as_secs_f64());
             Some(r)
@@ -292,4 +293,30 @@ fn method_removal(
             Ok(r)
         })
         .collect()
+}
+
+/// A resolution error of the removal under the experiment file's key, saying where the value comes
+/// from when it is the tool's default (the user may only have given `radius_mm` or `sigma_mm`).
+fn resolution_error(e: Error, process: &crate::experiment::config::ProcessSetup) -> Error {
+    match e {
+        Error::Context { context, inner } => Error::Context {
+            context,
+            inner: Box::new(resolution_error(*inner, process)),
+        },
+        Error::Config { key, reason } if key.ends_with("resolution_mm") => {
+            let default = crate::process::config::default_resolution(&process.tool);
+            Error::Config {
+                key: "process.resolution_mm".into(),
+                reason: if default == process.resolution {
+                    format!(
+                        "{reason}; it is the tool radius / 20, the default, so give a coarser \
+                         resolution_mm or a larger tool"
+                    )
+                } else {
+                    reason
+                },
+            }
+        }
+        e => e,
+    }
 }

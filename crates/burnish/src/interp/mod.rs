@@ -45,7 +45,7 @@ pub use linear::Linear;
 pub use lspb::{DEFAULT_BLEND_FRACTION, Lspb};
 pub use quintic::PiecewiseQuintic;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, approx, num};
 use crate::math::{DOF, Joints, Real};
 use crate::trajectory::{State, Trajectory};
 
@@ -145,7 +145,21 @@ pub(crate) fn check_dim(dim: usize) -> Result<()> {
     Ok(())
 }
 
-/// At least two finite, strictly increasing node times.
+/// Largest ratio of the node times' span to their smallest gap [-]: beyond it the collocation
+/// systems of the splines are singular to working precision.
+pub const MAX_GAP_RATIO: Real = 1e12;
+
+/// Smallest gap between node times (1e-20 s: far below any controller's period; the splines divide
+/// by its seventh power).
+pub const MIN_GAP: Real = 1e-20;
+
+/// Largest magnitude of a node value or end derivative: the splines' derivatives divide it by powers
+/// of the node gaps and the timing squares them, so values near `f64::MAX` overflow (a node of 1e300
+/// gave coefficients of 3e300).
+pub const MAX_ABS_VALUE: Real = 1e100;
+
+/// At least two finite, strictly increasing node times, whose smallest gap is at most
+/// [`MAX_GAP_RATIO`] times smaller than their span and at least [`MIN_GAP`].
 pub(crate) fn check_times(t: &[Real]) -> Result<()> {
     if t.len() < 2 {
         return Err(Error::invalid(
@@ -169,9 +183,55 @@ pub(crate) fn check_times(t: &[Real]) -> Result<()> {
             "t",
             format!(
                 "times must be strictly increasing: t[{i}] = {} is not greater than t[{}] = {}",
-                t[i],
+                num(t[i]),
                 i - 1,
-                t[i - 1]
+                num(t[i - 1])
+            ),
+        ));
+    }
+    check_gaps("t", t)
+}
+
+/// The gaps of strictly increasing nodes `t` (named `key` in errors): the smallest at least
+/// [`MIN_GAP`] and at most [`MAX_GAP_RATIO`] times smaller than the span.
+pub(crate) fn check_gaps(key: &str, t: &[Real]) -> Result<()> {
+    // Gaps of wildly different sizes: the collocation systems lose every digit (t = [0, ..., 5,
+    // 1e300] gave "pivot 0 in column 7"), so say which gap it is.
+    let span = t[t.len() - 1] - t[0];
+    let min_gap = t.windows(2).fold(Real::INFINITY, |m, w| m.min(w[1] - w[0]));
+    if !(min_gap >= MIN_GAP)
+        && let Some(i) = (1..t.len()).find(|&i| t[i] - t[i - 1] == min_gap)
+    {
+        return Err(Error::invalid(
+            key,
+            format!(
+                "the gap from {key}[{}] = {} to {key}[{i}] = {} is {}; at least {} (the derivatives \
+                 divide by powers of the gaps and would overflow)",
+                i - 1,
+                num(t[i - 1]),
+                num(t[i]),
+                approx(min_gap),
+                approx(MIN_GAP)
+            ),
+        ));
+    }
+    if !(span <= MAX_GAP_RATIO * min_gap)
+        && let Some(i) = (1..t.len()).find(|&i| t[i] - t[i - 1] == min_gap)
+    {
+        return Err(Error::invalid(
+            key,
+            format!(
+                "the smallest gap, {key}[{}] = {} to {key}[{i}] = {}, is {} of the span from {key}[0] = {} \
+                 to {key}[{}] = {}; it may be at most {} times smaller (the interpolation systems \
+                 cannot be solved)",
+                i - 1,
+                num(t[i - 1]),
+                num(t[i]),
+                approx(min_gap / span),
+                num(t[0]),
+                t.len() - 1,
+                num(t[t.len() - 1]),
+                approx(MAX_GAP_RATIO)
             ),
         ));
     }
@@ -212,18 +272,23 @@ pub(crate) fn check_block(
 ) -> Result<()> {
     check_shape(name, values, rows, dim, row_name)?;
     // A branch-free scan first (it vectorises); the position only on failure.
-    if !values.iter().fold(true, |ok, v| ok & v.is_finite())
-        && let Some(k) = values.iter().position(|v| !v.is_finite())
+    if !values
+        .iter()
+        .fold(true, |ok, v| ok & (v.abs() <= MAX_ABS_VALUE))
+        && let Some(k) = values.iter().position(|v| !(v.abs() <= MAX_ABS_VALUE))
     {
-        return Err(Error::invalid(
-            name,
+        let (row, channel, v) = (k / dim + first_row, k % dim, values[k]);
+        let reason = if v.is_finite() {
             format!(
-                "{row_name} {}, channel {} is not finite ({})",
-                k / dim + first_row,
-                k % dim,
-                values[k]
-            ),
-        ));
+                "{row_name} {row}, channel {channel} is {}, beyond {} in magnitude (its \
+                 derivatives would overflow)",
+                num(v),
+                approx(MAX_ABS_VALUE)
+            )
+        } else {
+            format!("{row_name} {row}, channel {channel} is not finite ({v})")
+        };
+        return Err(Error::invalid(name, reason));
     }
     Ok(())
 }

@@ -160,10 +160,18 @@ impl ProcessSection {
     pub fn resolution(&self) -> Result<Real> {
         let tool = self.tool_spec().tool()?;
         match self.resolution_mm {
-            Some(r) if r.is_finite() && r > 0.0 => Ok(r * 1e-3),
+            Some(r) if r.is_finite() && r > 0.0 && r <= MAX_TOOL_RADIUS_MM => Ok(r * 1e-3),
+            Some(r) if r > MAX_TOOL_RADIUS_MM => Err(Error::config(
+                "process.resolution_mm",
+                format!(
+                    "{} mm is beyond {} mm, coarser than any tool",
+                    crate::error::num(r),
+                    crate::error::num(MAX_TOOL_RADIUS_MM)
+                ),
+            )),
             Some(r) => Err(Error::config(
                 "process.resolution_mm",
-                format!("must be positive and finite, got {r}"),
+                format!("must be positive and finite, got {}", crate::error::num(r)),
             )),
             None => Ok(default_resolution(&tool)),
         }
@@ -181,7 +189,17 @@ impl ProcessSection {
                 "give either target = \"uniform\" or target_file, not both",
             )),
             (Some(t), None) if t == "uniform" => match self.depth_um {
-                Some(d) if d.is_finite() && d > 0.0 => Ok(Some(ScheduleTarget::Uniform(d * 1e-6))),
+                Some(d) if d.is_finite() && d > 0.0 && d <= MAX_DEPTH_UM => {
+                    Ok(Some(ScheduleTarget::Uniform(d * 1e-6)))
+                }
+                Some(d) if d > MAX_DEPTH_UM => Err(Error::config(
+                    "process.depth_um",
+                    format!(
+                        "{} um is beyond {} um, deeper than any polishing or grinding pass",
+                        crate::error::num(d),
+                        crate::error::num(MAX_DEPTH_UM)
+                    ),
+                )),
                 other => Err(Error::config(
                     "process.depth_um",
                     match other {
@@ -215,6 +233,19 @@ impl ProcessSection {
     }
 }
 
+/// Largest tool or footprint radius a process key may give [mm] (a 10 m tool is beyond any polishing
+/// or grinding cell; larger values are typing errors or overflow tests).
+pub const MAX_TOOL_RADIUS_MM: Real = 1e4;
+
+/// Smallest tool or footprint radius a process key may give [mm] (a micrometre).
+pub const MIN_TOOL_RADIUS_MM: Real = 1e-3;
+
+/// Largest feed a scheduler may use [mm/s] (100 m/s: beyond any arm's TCP speed).
+pub const MAX_FEED_MM_S: Real = 1e5;
+
+/// Largest uniform target depth [um] (100 mm: far beyond any polishing or grinding pass).
+pub const MAX_DEPTH_UM: Real = 1e5;
+
 /// What the experiment's scheduler aims for.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ScheduleTarget {
@@ -230,13 +261,24 @@ pub enum ScheduleTarget {
 /// [`Error::Config`] naming `key` unless `0 < min <= max`, both finite.
 pub fn feed_bounds_m_s(key: &str, b: [Real; 2]) -> Result<[Real; 2]> {
     if b.iter().all(|v| v.is_finite() && *v > 0.0) && b[0] <= b[1] {
+        if b[1] > MAX_FEED_MM_S {
+            return Err(Error::config(
+                key,
+                format!(
+                    "the largest feed, {} mm/s, is beyond {} mm/s, faster than any arm",
+                    crate::error::num(b[1]),
+                    crate::error::num(MAX_FEED_MM_S)
+                ),
+            ));
+        }
         Ok([b[0] * 1e-3, b[1] * 1e-3])
     } else {
         Err(Error::config(
             key,
             format!(
                 "must be [min, max] with 0 < min <= max, got [{}, {}]",
-                b[0], b[1]
+                crate::error::num(b[0]),
+                crate::error::num(b[1])
             ),
         ))
     }
@@ -248,11 +290,76 @@ pub fn default_resolution(tool: &dyn RemovalModel) -> Real {
 }
 
 impl ToolSpec {
+    /// Refuses values beyond any polishing or grinding tool (a 1e300 `sigma_mm` gave a 1x1 grid and a
+    /// "coverage" of 1, a 1e300 `peak_rate_um_s` a removal of 1e299 um, with exit 0): each key has a
+    /// ceiling in the unit of its name, far above real tools, so that only nonsense is refused.
+    /// Signs and zeros are left to the footprint's own checks, which name the domain.
+    fn check_magnitudes(&self) -> Result<()> {
+        let keys = [
+            ("sigma_mm", self.sigma_mm, MAX_TOOL_RADIUS_MM, "mm"),
+            (
+                "contact_radius_mm",
+                self.contact_radius_mm,
+                MAX_TOOL_RADIUS_MM,
+                "mm",
+            ),
+            (
+                "tool_radius_mm",
+                self.tool_radius_mm,
+                MAX_TOOL_RADIUS_MM,
+                "mm",
+            ),
+            ("radius_mm", self.radius_mm, MAX_TOOL_RADIUS_MM, "mm"),
+            ("cutoff_sigma", self.cutoff_sigma, 100.0, "sigma"),
+            ("peak_rate_um_s", self.peak_rate_um_s, 1e6, "um/s"),
+            ("peak_pressure_kpa", self.peak_pressure_kpa, 1e8, "kPa"),
+            ("pressure_kpa", self.pressure_kpa, 1e8, "kPa"),
+            ("force_n", self.force_n, 1e7, "N"),
+            ("tool_modulus_mpa", self.tool_modulus_mpa, 1e7, "MPa"),
+            ("part_modulus_mpa", self.part_modulus_mpa, 1e7, "MPa"),
+            ("preston_m2_n", self.preston_m2_n, 1e-3, "m²/N"),
+            ("spindle_rpm", self.spindle_rpm, 1e6, "rpm"),
+            ("relative_speed_mm_s", self.relative_speed_mm_s, 1e6, "mm/s"),
+        ];
+        for (key, v, max, unit) in keys {
+            // A radius below a micrometre would set a default resolution that no grid can hold; say
+            // so here, by the key the user wrote, not by the resolution it was turned into.
+            if let Some(v) = v
+                && unit == "mm"
+                && v > 0.0
+                && v < MIN_TOOL_RADIUS_MM
+            {
+                return Err(Error::config(
+                    key,
+                    format!(
+                        "{} mm is below {} mm, smaller than any tool",
+                        crate::error::num(v),
+                        crate::error::num(MIN_TOOL_RADIUS_MM)
+                    ),
+                ));
+            }
+            if let Some(v) = v
+                && v.abs() > max
+            {
+                return Err(Error::config(
+                    key,
+                    format!(
+                        "{} {unit} is beyond {} {unit}, more than any tool",
+                        crate::error::num(v),
+                        crate::error::num(max)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The SI tool.
     ///
     /// # Errors
     /// [`Error::Config`] naming the key of a missing, conflicting or out-of-domain value.
     pub fn tool(&self) -> Result<Tool> {
+        self.check_magnitudes()?;
         let need = |key: &str, v: Option<Real>| {
             v.ok_or_else(|| {
                 Error::config(key, format!("needed by footprint \"{}\"", self.footprint))
@@ -339,7 +446,10 @@ impl ToolSpec {
                         if !(f.is_finite() && f > 0.0) {
                             return Err(Error::config(
                                 "force_n",
-                                format!("must be positive and finite, got {f}"),
+                                format!(
+                                    "must be positive and finite, got {}",
+                                    crate::error::num(f)
+                                ),
                             ));
                         }
                         f / (std::f64::consts::PI * radius * radius)

@@ -24,7 +24,9 @@
 use serde::ser::{SerializeMap, SerializeSeq};
 use serde::{Deserialize, Serialize, Serializer};
 
-use super::config::{ToolSpec, default_resolution, feed_bounds_m_s};
+use super::config::{
+    MAX_DEPTH_UM, MAX_TOOL_RADIUS_MM, ToolSpec, default_resolution, feed_bounds_m_s,
+};
 use super::metrics::{Passes, Region, UniformitySummary, uniformity_plane, uniformity_points};
 use super::model::{RemovalModel, Tool};
 use super::plan::{EvaluateOptions, RemovalSurface, evaluate_tcp};
@@ -34,7 +36,7 @@ use super::simulate::{
     DEFAULT_CONTACT_GAP, DepthField, SimOptions, simulate_plane, simulate_points,
 };
 use super::surface::{PlaneGrid, PointSurface, TcpTrajectory};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, num};
 use crate::math::Real;
 use crate::mesh::{Mesh, MeshOptions, Units};
 
@@ -283,32 +285,50 @@ pub fn answer(request: Request) -> Result<Answer> {
     let tool: Tool = request.tool.tool_spec_checked()?;
     let gap = match request.contact_gap_mm {
         None => DEFAULT_CONTACT_GAP,
-        Some(g) if g.is_finite() && g >= 0.0 => g * 1e-3,
+        Some(g) if (0.0..=MAX_TOOL_RADIUS_MM).contains(&g) => g * 1e-3,
         Some(g) => {
             return Err(Error::config(
                 "contact_gap_mm",
-                format!("must be non-negative and finite, got {g}"),
+                format!(
+                    "must be non-negative, finite and at most {} mm, got {}",
+                    num(MAX_TOOL_RADIUS_MM),
+                    num(g)
+                ),
             ));
         }
     };
     let sim = SimOptions { contact_gap: gap };
     let resolution = match request.surface.resolution_mm {
         None => default_resolution(&tool),
-        Some(r) if r.is_finite() && r > 0.0 => r * 1e-3,
+        Some(r) if r.is_finite() && r > 0.0 && r <= MAX_TOOL_RADIUS_MM => r * 1e-3,
         Some(r) => {
             return Err(Error::config(
                 "surface.resolution_mm",
-                format!("must be positive and finite, got {r}"),
+                format!(
+                    "must be positive, finite and at most {} mm, got {}",
+                    num(MAX_TOOL_RADIUS_MM),
+                    num(r)
+                ),
             ));
         }
     };
     let passes = match request.passes {
         None => None,
         Some(p) => {
-            if !(p.spacing_mm.is_finite() && p.spacing_mm > 0.0 && p.direction_deg.is_finite()) {
+            if !(p.spacing_mm.is_finite()
+                && p.spacing_mm > 0.0
+                && p.spacing_mm <= MAX_TOOL_RADIUS_MM
+                && p.direction_deg.abs() <= 360.0)
+            {
                 return Err(Error::config(
                     "passes",
-                    "needs a finite direction_deg and a positive spacing_mm",
+                    format!(
+                        "needs direction_deg within +-360 and spacing_mm positive and at most {} \
+                         mm, got {} deg and {} mm",
+                        num(MAX_TOOL_RADIUS_MM),
+                        num(p.direction_deg),
+                        num(p.spacing_mm)
+                    ),
                 ));
             }
             Some(Passes {
@@ -403,7 +423,8 @@ pub fn answer(request: Request) -> Result<Answer> {
                 (None, None) => return Err(Error::config("trajectory", "is missing")),
             };
             let traj = trajectory_of(t)?;
-            let depth = simulate_points(&s, &tool, &traj, resolution, &sim)?;
+            let depth =
+                simulate_points(&s, &tool, &traj, resolution, &sim).map_err(resolution_key)?;
             let metrics =
                 uniformity_points(&s, &depth, tool.tool_radius(), Region::Covered).summary();
             Ok(Answer {
@@ -479,13 +500,15 @@ fn mesh_answer(
             ..MeshOptions::default()
         },
     )?;
-    let on = RemovalSurface::from_mesh(&mesh, &crate::math::Pose::identity(), resolution)?;
+    let on = RemovalSurface::from_mesh(&mesh, &crate::math::Pose::identity(), resolution)
+        .map_err(resolution_key)?;
     let removal = evaluate_tcp(
         &trajectory_of(t)?,
         &on,
         tool,
         &EvaluateOptions { sim, passes: None },
-    )?;
+    )
+    .map_err(resolution_key)?;
     Ok(Answer {
         depth: removal.depth,
         metrics: removal.uniformity.summary(),
@@ -494,6 +517,22 @@ fn mesh_answer(
         metrics_before: None,
         residual_summary: None,
     })
+}
+
+/// The simulation's resolution errors under the request's key (`surface.resolution_mm`; the library
+/// names the bare key, or the experiment file's `process.resolution_mm`).
+fn resolution_key(e: Error) -> Error {
+    match e {
+        Error::Config { key, reason }
+            if key == "resolution_mm" || key == "process.resolution_mm" =>
+        {
+            Error::Config {
+                key: "surface.resolution_mm".into(),
+                reason,
+            }
+        }
+        e => e,
+    }
 }
 
 /// The error with its key prefixed by the request's section, as the user wrote it.
@@ -535,6 +574,16 @@ fn optimize(grid: &PlaneGrid, tool: &Tool, o: OptimizeSpec, sim: SimOptions) -> 
             return Err(Error::config(
                 format!("optimize.target_um[{j}]"),
                 format!("has {} values, the grid has {nx} (one per x)", row.len()),
+            ));
+        }
+        if let Some(i) = row.iter().position(|v| !(v.abs() <= MAX_DEPTH_UM)) {
+            return Err(Error::config(
+                format!("optimize.target_um[{j}][{i}]"),
+                format!(
+                    "{} um is not a depth within +-{} um",
+                    num(row[i]),
+                    num(MAX_DEPTH_UM)
+                ),
             ));
         }
         target.extend(row.iter().map(|v| v * 1e-6));

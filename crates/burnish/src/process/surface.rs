@@ -2,7 +2,8 @@
 //! normals ([`PointSurface`], the vertices of a mesh), and the executed TCP motion over them
 //! ([`TcpTrajectory`]).
 
-use crate::error::{Error, Result, check_finite};
+use crate::error::{Error, Result, approx, check_finite, num};
+use crate::experiment::bounds::{MAX_DISTANCE_MM, MAX_DURATION_S};
 use crate::math::Real;
 
 /// At most this many grid points (a 10000 x 10000 grid: 800 MB of depths). A request asking for more
@@ -197,7 +198,18 @@ impl TcpTrajectory {
                 format!("decreases ({} s after {} s)", t[k + 1], t[k]),
             ));
         }
+        if let Some(k) = t.iter().position(|x| x.abs() > MAX_DURATION_S) {
+            return Err(Error::invalid(
+                format!("trajectory.t_s[{k}]"),
+                format!(
+                    "{} s is beyond {} s, longer than any program",
+                    num(t[k]),
+                    num(MAX_DURATION_S)
+                ),
+            ));
+        }
         check_finite("trajectory.xyz_mm", position.as_flattened())?;
+        check_reach("trajectory.xyz_mm", &position)?;
         let axis = match axis {
             None => None,
             Some(mut a) => {
@@ -268,6 +280,24 @@ pub struct PointSurface {
     areas: Vec<Real>,
 }
 
+/// Refuses a point [m] farther than [`MAX_DISTANCE_MM`] from the origin in any coordinate (shown in
+/// mm, as the request's key says): a 1e300 mm point gave "all depths 0" with exit 0.
+fn check_reach(key: &str, points: &[[Real; 3]]) -> Result<()> {
+    for (k, p) in points.iter().enumerate() {
+        if let Some(c) = p.iter().position(|x| x.abs() * 1e3 > MAX_DISTANCE_MM) {
+            return Err(Error::invalid(
+                format!("{key}[{k}][{c}]"),
+                format!(
+                    "{} mm is beyond {} mm, farther than any robot cell",
+                    approx(p[c] * 1e3),
+                    num(MAX_DISTANCE_MM)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl PointSurface {
     /// A surface from points [m], normals (normalised here) and optional areas [m²] (default 1 each).
     ///
@@ -289,6 +319,7 @@ impl PointSurface {
             ));
         }
         check_finite("surface.xyz_mm", points.as_flattened())?;
+        check_reach("surface.xyz_mm", &points)?;
         check_finite("surface.normals", normals.as_flattened())?;
         for (k, v) in normals.iter_mut().enumerate() {
             let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();

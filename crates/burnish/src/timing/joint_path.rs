@@ -89,6 +89,11 @@ impl EndCondition {
 /// partial pivoting, [`BandMatrix`]) serves all six joints. As in SciPy, two nodes give the straight
 /// line when an end is not-a-knot, and three nodes with not-a-knot at both ends give the parabola.
 ///
+/// Largest joint value of a [`CubicSplinePath`] node [rad] (about 1600 turns): beyond it the
+/// time scaling's squared path derivatives overflow (a node of 1e300 rad was reported as
+/// "infeasible at s = 0").
+pub const MAX_JOINT_VALUE: Real = 1e4;
+
 /// The parameter is shifted to start at 0 ([`JointPath`]); [`CubicSplinePath::start`] keeps the first
 /// node's `s`.
 #[derive(Debug, Clone)]
@@ -135,11 +140,24 @@ impl CubicSplinePath {
                 format!(
                     "must be strictly increasing: s[{}] = {} is not above s[{}] = {}",
                     i,
-                    s[i],
+                    crate::error::num(s[i]),
                     i - 1,
-                    s[i - 1]
+                    crate::error::num(s[i - 1])
                 ),
             ));
+        }
+        crate::interp::check_gaps("s", s)?;
+        for (i, row) in q.iter().enumerate() {
+            if let Some(j) = row.iter().position(|v| v.abs() > MAX_JOINT_VALUE) {
+                return Err(Error::invalid(
+                    format!("q[{i}][{j}]"),
+                    format!(
+                        "{} rad is beyond {} rad, more turns than any joint makes",
+                        crate::error::num(row[j]),
+                        crate::error::num(MAX_JOINT_VALUE)
+                    ),
+                ));
+            }
         }
         let h: Vec<Real> = s.windows(2).map(|w| w[1] - w[0]).collect();
         let d: Vec<Joints> = (0..n - 1).map(|i| (q[i + 1] - q[i]) / h[i]).collect();

@@ -455,6 +455,18 @@ impl MeshPathSpec {
         robot: &crate::Robot,
         base_from_workpiece: Pose,
     ) -> Result<MeshJob> {
+        for i in 0..3 {
+            params::within_part(&format!("part_xyz_mm[{i}]"), self.part_xyz_mm[i])?;
+            if !(self.part_rpy_deg[i].abs() <= 360.0) {
+                return Err(crate::Error::config(
+                    format!("part_rpy_deg[{i}]"),
+                    format!(
+                        "must be within +-360, got {}",
+                        crate::error::num(self.part_rpy_deg[i])
+                    ),
+                ));
+            }
+        }
         let r = self.part_rpy_deg.map(Real::to_radians);
         let options = crate::mesh::MeshOptions {
             units: self.units,

@@ -140,6 +140,27 @@ impl Default for PlannerParams {
 /// take about 0.6 GB).
 pub const MAX_POINTS: usize = 10_000_000;
 
+/// Longest speed blend at the ends of a move [s] (an hour: beyond any program's need).
+pub const MAX_BLEND_TIME_S: Real = 3600.0;
+
+/// A distance on or off the part [mm], at most the largest part ([`crate::mesh::MAX_PART_SIZE_M`]),
+/// so that a huge finite value is named here, not as a non-finite spline knot or "no pass" further
+/// on.
+pub(crate) fn within_part(key: &str, v: Real) -> Result<Real> {
+    let max_mm = crate::mesh::MAX_PART_SIZE_M * 1e3;
+    if v.abs() > max_mm {
+        return Err(Error::config(
+            key,
+            format!(
+                "{} mm is beyond {} mm, the largest part",
+                crate::error::num(v),
+                crate::error::num(max_mm)
+            ),
+        ));
+    }
+    Ok(v)
+}
+
 pub(crate) fn positive(key: &str, v: Real) -> Result<Real> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -171,33 +192,48 @@ impl PlannerParams {
     /// # Errors
     /// [`Error::Config`] naming the key and the value.
     pub fn check(&self) -> Result<()> {
-        positive("point_spacing_mm", self.point_spacing_mm)?;
+        within_part(
+            "point_spacing_mm",
+            positive("point_spacing_mm", self.point_spacing_mm)?,
+        )?;
         match self.planner {
             PlannerKind::Raster | PlannerKind::CrossHatch => {
-                if !self.direction_deg.is_finite() {
+                if !(self.direction_deg.abs() <= 360.0) {
                     return Err(Error::config(
                         "direction_deg",
-                        format!("must be finite, got {}", self.direction_deg),
+                        format!(
+                            "must be within +-360, got {}",
+                            crate::error::num(self.direction_deg)
+                        ),
                     ));
                 }
-                positive("line_spacing_mm", self.line_spacing_mm)?;
-                non_negative("min_segment_mm", self.min_segment_mm)?;
-                non_negative("min_hole_mm", self.min_hole_mm)?;
+                within_part(
+                    "line_spacing_mm",
+                    positive("line_spacing_mm", self.line_spacing_mm)?,
+                )?;
+                within_part(
+                    "min_segment_mm",
+                    non_negative("min_segment_mm", self.min_segment_mm)?,
+                )?;
+                within_part(
+                    "min_hole_mm",
+                    non_negative("min_hole_mm", self.min_hole_mm)?,
+                )?;
                 if self.planner == PlannerKind::CrossHatch
-                    && !(self.cross_angle_deg.is_finite()
+                    && !(self.cross_angle_deg.abs() <= 360.0
                         && self.cross_angle_deg.rem_euclid(180.0) != 0.0)
                 {
                     return Err(Error::config(
                         "cross_angle_deg",
                         format!(
-                            "must be finite and not a multiple of 180, got {}",
+                            "must be within +-360 and not a multiple of 180, got {}",
                             crate::error::num(self.cross_angle_deg)
                         ),
                     ));
                 }
             }
             PlannerKind::Boundary => {
-                positive("offset_mm", self.offset_mm)?;
+                within_part("offset_mm", positive("offset_mm", self.offset_mm)?)?;
                 if self.count == 0 || self.count > 1000 {
                     return Err(Error::config(
                         "count",
@@ -206,9 +242,17 @@ impl PlannerParams {
                 }
             }
             PlannerKind::Spiral => {
-                positive("pitch_mm", self.pitch_mm)?;
-                if !self.axis_point_mm.iter().all(|x| x.is_finite()) {
-                    return Err(Error::config("axis_point_mm", "must be finite"));
+                within_part("pitch_mm", positive("pitch_mm", self.pitch_mm)?)?;
+                let far = crate::experiment::bounds::MAX_DISTANCE_MM;
+                if let Some(i) = self.axis_point_mm.iter().position(|x| !(x.abs() <= far)) {
+                    return Err(Error::config(
+                        format!("axis_point_mm[{i}]"),
+                        format!(
+                            "{} mm is not finite or beyond {} mm of the part's origin",
+                            crate::error::num(self.axis_point_mm[i]),
+                            crate::error::num(far)
+                        ),
+                    ));
                 }
                 let a = Vec3::from(self.axis);
                 if !(a.iter().all(|x| x.is_finite()) && a.norm() > 1e-9) {
@@ -275,18 +319,12 @@ impl ToolParams {
         crate::path::ToolAngles::from_degrees(self.lead_deg, self.tilt_deg)?;
         // Distances off the part: bounded by the largest part, so that a huge finite value is named
         // here, not as a non-finite spline knot further on.
-        let max_mm = crate::mesh::MAX_PART_SIZE_M * 1e3;
         for (key, v) in [
             ("standoff_mm", self.standoff_mm),
             ("approach_mm", self.approach_mm),
             ("clearance_mm", self.clearance_mm),
         ] {
-            if non_negative(key, v)? > max_mm {
-                return Err(Error::config(
-                    key,
-                    format!("{v:e} mm is beyond {max_mm} mm, the largest part"),
-                ));
-            }
+            within_part(key, non_negative(key, v)?)?;
         }
         let step = positive("spin_step_deg", self.spin_step_deg)?;
         if step > 180.0 || (360.0 / step).fract().abs() > 1e-9 {
@@ -298,9 +336,32 @@ impl ToolParams {
                 ),
             ));
         }
-        positive("speed_mm_s", self.speed_mm_s)?;
-        positive("link_speed_mm_s", self.link_speed_mm_s)?;
-        positive("blend_time_s", self.blend_time_s)?;
+        let max_feed = crate::process::config::MAX_FEED_MM_S;
+        for (key, v) in [
+            ("speed_mm_s", self.speed_mm_s),
+            ("link_speed_mm_s", self.link_speed_mm_s),
+        ] {
+            if positive(key, v)? > max_feed {
+                return Err(Error::config(
+                    key,
+                    format!(
+                        "{} mm/s is beyond {} mm/s, faster than any arm",
+                        crate::error::num(v),
+                        crate::error::num(max_feed)
+                    ),
+                ));
+            }
+        }
+        if positive("blend_time_s", self.blend_time_s)? > MAX_BLEND_TIME_S {
+            return Err(Error::config(
+                "blend_time_s",
+                format!(
+                    "{} s is beyond {} s",
+                    crate::error::num(self.blend_time_s),
+                    crate::error::num(MAX_BLEND_TIME_S)
+                ),
+            ));
+        }
         Ok(())
     }
 }
