@@ -186,9 +186,13 @@ def test_tool_errors_show_the_value_in_the_key_unit():
         burnish.removal(GAUSSIAN, dict(PLANE, type="sphere"), line(0, 10, 0, 10.0, 1.0))
 
 
-def test_a_removal_that_overflows_is_an_error():
-    # Finite keys, infinite depths: the map held inf while its metrics said 0.
+def test_a_removal_that_would_overflow_is_refused_by_its_key():
+    # Finite keys, infinite depths: the map held inf while its metrics said 0. The coefficient is
+    # now refused where it is given; the largest values every key allows still give finite depths.
     tool = {"footprint": "hertz", "contact_radius_mm": 3.0, "peak_pressure_kpa": 50.0,
             "preston_m2_n": 1e300, "relative_speed_mm_s": 100.0}
-    with pytest.raises(burnish.BurnishError, match=r"^removal at grid point \d+: the depth is \S+ m: the tool's rates overflow"):
+    with pytest.raises(burnish.BurnishError, match=r"^tool\.preston_m2_n: 1e300 m²/N is beyond 0\.001 m²/N"):
         burnish.removal(tool, PLANE, line(0, 40, 0, 10.0, 1.0))
+    top = dict(tool, preston_m2_n=1e-3, peak_pressure_kpa=1e8, relative_speed_mm_s=1e6)
+    depth = np.asarray(burnish.removal(top, PLANE, line(0, 40, 0, 10.0, 1.0))["depth_um"])
+    assert np.isfinite(depth).all() and depth.max() > 0

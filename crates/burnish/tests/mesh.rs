@@ -347,7 +347,7 @@ fn bad_files_give_one_line_errors_naming_the_file_and_the_place() {
     let nan = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\nvertex 0 10 0\nendloop\nendfacet\nendsolid t\n";
     check(
         Mesh::from_bytes("n.stl", MeshFormat::Stl, nan.as_bytes(), &o).unwrap_err(),
-        "n.stl: triangle 0: ",
+        "n.stl: line 5: vertex: \"nan\" is not a finite number",
     );
     // Binary STL: the reader indexes corners as it reads them, and names the triangle and corner.
     let mut bin = vec![0u8; 80];
@@ -375,7 +375,7 @@ fn bad_files_give_one_line_errors_naming_the_file_and_the_place() {
     let nan = "v 0 0 0\nv 10 0 0\nv 0 nan 0\nf 1 2 3\n";
     check(
         Mesh::from_bytes("n.obj", MeshFormat::Obj, nan.as_bytes(), &o).unwrap_err(),
-        "n.obj: vertex 2: coordinates are not finite",
+        "n.obj: line 3: v: \"nan\" is not a finite number",
     );
     // A face of two vertices was triangulated into a degenerate triangle and reported "closed".
     let two = "v 0 0 0\nv 10 0 0\nv 0 10 0\nf 1 2 3\nf 1 2 # a comment\n";
@@ -466,4 +466,79 @@ fn decimation_keeps_the_shape_within_the_budget() {
     }
     let (_, all) = mesh.decimated(1_000_000);
     assert_eq!(all.len(), mesh.triangles().len());
+}
+
+#[test]
+fn reader_faults_name_the_line_and_the_word() {
+    // stl_io, tobj and ply-rs said "triangle 0: invalid float literal", "data: position parse
+    // error", "data: face vertex index out of bounds" or dumped a Debug value with a typo.
+    let o = MeshOptions::default();
+    let err = |name: &str, format: MeshFormat, text: &str| {
+        Mesh::from_bytes(name, format, text.as_bytes(), &o)
+            .unwrap_err()
+            .to_string()
+    };
+    let facet = |v: &str| {
+        format!(
+            "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex {v}\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n"
+        )
+    };
+    let e = err("a.stl", MeshFormat::Stl, &facet("1 banana 0"));
+    assert!(
+        e.contains("line 5") && e.contains("\"banana\" is not a number"),
+        "{e}"
+    );
+    let e = err("a.stl", MeshFormat::Stl, &facet("1 1e300 0"));
+    assert!(
+        e.contains("line 5") && e.contains("single-precision"),
+        "{e}"
+    );
+    let e = err(
+        "a.stl",
+        MeshFormat::Stl,
+        "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid t\n",
+    );
+    assert!(
+        e.contains("line 2") && e.contains("2 vertices, not 3"),
+        "{e}"
+    );
+    let e = err(
+        "a.obj",
+        MeshFormat::Obj,
+        "v 0 0 0\nv zero 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
+    assert!(
+        e.contains("line 2") && e.contains("\"zero\" is not a number"),
+        "{e}"
+    );
+    let e = err(
+        "a.obj",
+        MeshFormat::Obj,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
+    );
+    assert!(e.contains("line 4") && e.contains("vertex index 9"), "{e}");
+    let e = err(
+        "a.obj",
+        MeshFormat::Obj,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n",
+    );
+    assert!(e.contains("line 4") && e.contains("vertex index 0"), "{e}");
+    let e = err(
+        "a.ply",
+        MeshFormat::Ply,
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1\n3 0 1 2\n",
+    );
+    assert!(
+        !e.contains("Couln't") && !e.contains("Custom {") && e.contains("line"),
+        "{e}"
+    );
+    // The same files without the fault load.
+    Mesh::from_bytes("a.stl", MeshFormat::Stl, facet("1 0 0").as_bytes(), &o).unwrap();
+    Mesh::from_bytes(
+        "a.obj",
+        MeshFormat::Obj,
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+        &o,
+    )
+    .unwrap();
 }

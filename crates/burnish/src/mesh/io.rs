@@ -105,18 +105,34 @@ fn stl(name: &str, bytes: &[u8]) -> Result<RawMesh> {
     // are read, instead of storing all of them and merging afterwards.
     let mut merger = VertexMerger::with_capacity(3 * n);
     let mut triangles = Vec::with_capacity(n);
+    // stl_io's ASCII faults name no line or word ("invalid float literal"): on a fault, the text is
+    // scanned for the first line that breaks the grammar, and that line is the place.
+    let ascii_fault =
+        |i: usize, reason: String| match (!binary).then(|| ascii_stl_fault(bytes)).flatten() {
+            Some((line, why)) => Error::mesh(name, format!("line {line}"), why),
+            None => Error::mesh(name, format!("triangle {i}"), reason),
+        };
     for (i, t) in reader.enumerate() {
-        let t =
-            t.map_err(|e| Error::mesh(name, format!("triangle {i}"), one_line(&e.to_string())))?;
+        let t = t.map_err(|e| {
+            let text = e.to_string();
+            let reason = if text.contains("failed to fill whole buffer") {
+                "the file ends inside this triangle (truncated, or the header's count is wrong)"
+                    .to_string()
+            } else {
+                one_line(&text)
+            };
+            ascii_fault(i, reason)
+        })?;
         let mut tri = [0u32; 3];
         for (k, v) in t.vertices.iter().enumerate() {
             let v = [v[0] as Real, v[1] as Real, v[2] as Real];
             if !v.iter().all(|x| x.is_finite()) {
-                return Err(Error::mesh(
-                    name,
-                    format!("triangle {i}, corner {}", k + 1),
-                    format!("coordinates are not finite: {v:?}"),
-                ));
+                let place = format!("triangle {i}, corner {}", k + 1);
+                let reason = format!("coordinates are not finite: {v:?}");
+                return Err(match (!binary).then(|| ascii_stl_fault(bytes)).flatten() {
+                    Some((line, why)) => Error::mesh(name, format!("line {line}"), why),
+                    None => Error::mesh(name, place, reason),
+                });
             }
             tri[k] = merger.insert(&v);
         }
@@ -127,6 +143,152 @@ fn stl(name: &str, bytes: &[u8]) -> Result<RawMesh> {
         triangles,
         merged: true,
     })
+}
+
+/// STL and OBJ store coordinates as f32: a number that parses but overflows it (`1e39`) is an error,
+/// not an infinite coordinate.
+fn f32_word(word: &str) -> std::result::Result<f32, String> {
+    match word.parse::<f32>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        Ok(_) if word.parse::<f64>().is_ok_and(|x| x.is_finite()) => Err(format!(
+            "{} is beyond the single-precision range of the format (about 3.4e38)",
+            crate::error::quote(word)
+        )),
+        Ok(_) => Err(format!(
+            "{} is not a finite number",
+            crate::error::quote(word)
+        )),
+        Err(_) => Err(format!("{} is not a number", crate::error::quote(word))),
+    }
+}
+
+/// The first line (1-based) of an ASCII STL that breaks the grammar stl_io reads, and why: a
+/// `vertex` or `facet normal` without three finite numbers, or a facet without three vertices.
+fn ascii_stl_fault(bytes: &[u8]) -> Option<(usize, String)> {
+    let mut corners: Option<(usize, usize)> = None;
+    for (n, line) in bytes.split(|&b| b == b'\n').enumerate() {
+        let line = String::from_utf8_lossy(line);
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let numbers = |w: &[&str], what: &str| -> Option<(usize, String)> {
+            if w.len() != 3 {
+                return Some((n + 1, format!("{what} needs 3 numbers, got {}", w.len())));
+            }
+            w.iter()
+                .find_map(|x| f32_word(x).err())
+                .map(|why| (n + 1, format!("{what}: {why}")))
+        };
+        match words.first().copied() {
+            Some("facet") => {
+                if let Some((at, k)) = corners
+                    && k != 3
+                {
+                    return Some((at, format!("the facet has {k} vertices, not 3")));
+                }
+                corners = Some((n + 1, 0));
+                if words.get(1) == Some(&"normal")
+                    && let Some(fault) = numbers(&words[2..], "facet normal")
+                {
+                    return Some(fault);
+                }
+            }
+            Some("vertex") => {
+                if let Some(fault) = numbers(&words[1..], "vertex") {
+                    return Some(fault);
+                }
+                if let Some((_, k)) = corners.as_mut() {
+                    *k += 1;
+                }
+            }
+            Some("endfacet") => {
+                if let Some((at, k)) = corners.take()
+                    && k != 3
+                {
+                    return Some((at, format!("the facet has {k} vertices, not 3")));
+                }
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
+/// The first line (1-based) of an OBJ that tobj would misread, and why: a `v` without three finite
+/// numbers, or an `f` whose vertex index is not an integer, is 0, or points past the vertices
+/// defined so far (negative indices count back from the last one).
+fn obj_fault(bytes: &[u8]) -> Option<(usize, String)> {
+    let mut vertices = 0i64;
+    for (n, line) in bytes.split(|&b| b == b'\n').enumerate() {
+        let line = String::from_utf8_lossy(line);
+        let line = line.split('#').next().unwrap_or("");
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => {
+                let w: Vec<&str> = words.collect();
+                if w.len() < 3 {
+                    return Some((n + 1, format!("v needs 3 numbers, got {}", w.len())));
+                }
+                if let Some(why) = w[..3].iter().find_map(|x| f32_word(x).err()) {
+                    return Some((n + 1, format!("v: {why}")));
+                }
+                vertices += 1;
+            }
+            Some("f") => {
+                for w in words {
+                    let first = w.split('/').next().unwrap_or("");
+                    let k = match first.parse::<i64>() {
+                        Ok(k) => k,
+                        Err(_) => {
+                            return Some((
+                                n + 1,
+                                format!(
+                                    "f: vertex index {} is not an integer",
+                                    crate::error::quote(first)
+                                ),
+                            ));
+                        }
+                    };
+                    if k == 0 || k > vertices || k < -vertices {
+                        return Some((
+                            n + 1,
+                            format!(
+                                "f: vertex index {k} is out of range ({vertices} vertices so far; \
+                                 indices count from 1, negative ones back from the last)"
+                            ),
+                        ));
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
+/// ply-rs's messages, made readable: its `Debug` dump of an I/O error and its typo ("Couln't read
+/// element line.; String: ''; Error: Custom { kind: InvalidInput, error: \"Expected ...\" }").
+fn ply_message(text: &str) -> String {
+    if text.contains("failed to fill whole buffer") {
+        return "the binary data ends before the elements the header announces (the file is \
+                truncated or its counts are wrong)"
+            .into();
+    }
+    let text = one_line(text);
+    let line = text
+        .strip_prefix("Line ")
+        .and_then(|r| r.split(':').next())
+        .and_then(|n| n.trim().parse::<usize>().ok());
+    let detail = text
+        .split("error: \"")
+        .nth(1)
+        .and_then(|r| r.split('"').next())
+        .map(str::to_string);
+    match (line, detail) {
+        (Some(l), Some(d)) => format!("line {l}: could not read an element: {d}"),
+        (Some(l), None) if text.contains("Couln't read element line") => {
+            format!("line {l}: could not read an element (the file ends early, or a row is short)")
+        }
+        _ => text.replace("Couln't", "Couldn't"),
+    }
 }
 
 /// A file starting with `solid` is ASCII unless it is a binary STL whose header happens to start so:
@@ -149,7 +311,7 @@ fn ply(name: &str, bytes: &[u8]) -> Result<RawMesh> {
     let mut cursor = Cursor::new(bytes);
     let parsed = Parser::<DefaultElement>::new()
         .read_ply(&mut cursor)
-        .map_err(|e| Error::mesh(name, "data", one_line(&e.to_string())))?;
+        .map_err(|e| Error::mesh(name, "data", ply_message(&e.to_string())))?;
     let scalar = |p: &Property| -> Option<Real> {
         Some(match p {
             Property::Float(x) => *x as Real,
@@ -259,7 +421,17 @@ fn obj(name: &str, bytes: &[u8]) -> Result<RawMesh> {
     let (models, _) = tobj::load_obj_buf(&mut cursor, &options, |_| {
         Err(tobj::LoadError::OpenFileFailed)
     })
-    .map_err(|e| Error::mesh(name, "data", one_line(&e.to_string())))?;
+    .map_err(|e| match obj_fault(bytes) {
+        Some((line, why)) => Error::mesh(name, format!("line {line}"), why),
+        None => Error::mesh(name, "data", one_line(&e.to_string())),
+    })?;
+    if models
+        .iter()
+        .any(|m| m.mesh.positions.iter().any(|x| !x.is_finite()))
+        && let Some((line, why)) = obj_fault(bytes)
+    {
+        return Err(Error::mesh(name, format!("line {line}"), why));
+    }
     let mut raw = RawMesh::default();
     for m in &models {
         let base = raw.vertices.len();

@@ -262,7 +262,8 @@ impl Mesh {
             .map(|v| (pose * Point3::new(v[0] * scale, v[1] * scale, v[2] * scale)).coords)
             .collect();
         let (lo, hi) = bounds(&vertices);
-        let size = (hi - lo).norm();
+        // Without overflow: a vertex at 1e300 mm gave "the part is inf m across".
+        let size = crate::kinematics::ik_analytic::stable_norm(&(hi - lo));
         let units = match options.units {
             Units::Mm => "mm",
             Units::M => "m",
