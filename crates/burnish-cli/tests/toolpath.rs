@@ -2,11 +2,9 @@
 //! errors with a non-zero exit.
 
 use std::path::PathBuf;
-use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_burnish"))
-}
+mod common;
+use common::bin;
 
 fn mesh(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
