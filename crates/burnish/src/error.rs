@@ -181,6 +181,40 @@ impl Error {
         }
     }
 
+    /// This error with its [`Error::Config`] key and reason (past any [`Error::Context`])
+    /// rewritten by `rekey`; other errors are returned unchanged. The one place where a layer
+    /// renames a key to what its user wrote (a library key such as `resolution_mm` becomes the
+    /// request's `surface.resolution_mm`).
+    pub fn rekeyed(self, rekey: impl FnOnce(String, String) -> (String, String)) -> Self {
+        match self {
+            Error::Context { context, inner } => Error::Context {
+                context,
+                inner: Box::new(inner.rekeyed(rekey)),
+            },
+            Error::Config { key, reason } => {
+                let (key, reason) = rekey(key, reason);
+                Error::Config { key, reason }
+            }
+            other => other,
+        }
+    }
+
+    /// This error as the user of `section` sees it: an [`Error::Config`] key gets the prefix
+    /// `section.` (unless it has it already: "process.process.depth_um" would be doubled), and any
+    /// other error is put [`within`](Error::within) the section.
+    pub fn in_section(self, section: &str) -> Self {
+        if !matches!(self.root(), Error::Config { .. }) {
+            return self.within(section);
+        }
+        self.rekeyed(|key, reason| {
+            let key = match key.strip_prefix(section) {
+                Some(rest) if rest.starts_with('.') => key,
+                _ => format!("{section}.{key}"),
+            };
+            (key, reason)
+        })
+    }
+
     /// The innermost error, past any [`Error::Context`].
     pub fn root(&self) -> &Error {
         match self {
@@ -302,5 +336,48 @@ pub fn toml_error(source: &str, text: &str, e: &toml::de::Error) -> Error {
         file: shorten(source),
         line,
         reason,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn in_section_prefixes_a_config_key_once_and_wraps_other_errors() {
+        let e = Error::config("depth_um", "too deep").in_section("process");
+        assert_eq!(
+            e.to_string(),
+            Error::config("process.depth_um", "too deep").to_string()
+        );
+        // A key that names the section already is kept ("process.process.depth_um" was doubled),
+        // but a key that only starts with the same letters is not one of its keys.
+        let e = Error::config("process.depth_um", "too deep").in_section("process");
+        assert!(matches!(e, Error::Config { ref key, .. } if key == "process.depth_um"));
+        let e = Error::config("processes", "x").in_section("process");
+        assert!(matches!(e, Error::Config { ref key, .. } if key == "process.processes"));
+        // Past a context, the key is still renamed and the context kept.
+        let e = Error::config("sigma_mm", "x")
+            .within("tool file")
+            .in_section("tool");
+        match &e {
+            Error::Context { context, inner } => {
+                assert_eq!(context, "tool file");
+                assert!(matches!(&**inner, Error::Config { key, .. } if key == "tool.sigma_mm"));
+            }
+            other => panic!("{other:?}"),
+        }
+        let e = Error::invalid("grid", "empty").in_section("surface");
+        assert!(matches!(&e, Error::Context { context, .. } if context == "surface"));
+    }
+
+    #[test]
+    fn rekeyed_changes_only_config_errors() {
+        let e = Error::config("resolution_mm", "too fine")
+            .rekeyed(|_, reason| ("surface.resolution_mm".into(), format!("{reason}!")));
+        assert!(matches!(&e, Error::Config { key, reason }
+            if key == "surface.resolution_mm" && reason == "too fine!"));
+        let e = Error::invalid("t", "unsorted").rekeyed(|_, _| unreachable!());
+        assert!(matches!(e, Error::InvalidInput { .. }));
     }
 }

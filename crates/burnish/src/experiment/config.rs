@@ -840,6 +840,9 @@ pub struct ProcessSetup {
     pub tool: crate::process::Tool,
     /// The removal surface's resolution (grid spacing, mesh sub-step scale) [m].
     pub resolution: Real,
+    /// Whether [`resolution`](Self::resolution) is the tool's default (radius / 20): the user gave
+    /// no `resolution_mm`, so an error about it says where the value came from.
+    pub resolution_is_default: bool,
     /// The workpiece frame in the base frame: its x-y plane is the part surface of a helix, line or
     /// arc job.
     pub base_from_workpiece: crate::math::Pose,
@@ -1432,20 +1435,10 @@ impl Config {
             return Ok(None);
         };
         // The tool's own errors name the bare key; in the experiment file it sits in [process].
-        // (Keys that name the section already are kept: "process: process.depth_um" was doubled.)
-        let in_section = |e: Error| match e {
-            Error::Config { key, reason } => Error::Config {
-                key: if key.starts_with("process.") {
-                    key
-                } else {
-                    format!("process.{key}")
-                },
-                reason,
-            },
-            e => e.within("process"),
-        };
+        let in_section = |e: Error| e.in_section("process");
         let tool = p.tool_spec().tool().map_err(in_section)?;
         let resolution = p.resolution().map_err(in_section)?;
+        let resolution_is_default = p.resolution_mm.is_none();
         let schedule = match p.schedule_target().map_err(in_section)? {
             None => {
                 for (key, set) in [
@@ -1526,6 +1519,7 @@ impl Config {
         Ok(Some(ProcessSetup {
             tool,
             resolution,
+            resolution_is_default,
             base_from_workpiece: frame,
             schedule,
         }))

@@ -298,25 +298,18 @@ fn method_removal(
 /// A resolution error of the removal under the experiment file's key, saying where the value comes
 /// from when it is the tool's default (the user may only have given `radius_mm` or `sigma_mm`).
 fn resolution_error(e: Error, process: &crate::experiment::config::ProcessSetup) -> Error {
-    match e {
-        Error::Context { context, inner } => Error::Context {
-            context,
-            inner: Box::new(resolution_error(*inner, process)),
-        },
-        Error::Config { key, reason } if key.ends_with("resolution_mm") => {
-            let default = crate::process::config::default_resolution(&process.tool);
-            Error::Config {
-                key: "process.resolution_mm".into(),
-                reason: if default == process.resolution {
-                    format!(
-                        "{reason}; it is the tool radius / 20, the default, so give a coarser \
-                         resolution_mm or a larger tool"
-                    )
-                } else {
-                    reason
-                },
-            }
+    e.rekeyed(|key, reason| {
+        if !key.ends_with("resolution_mm") {
+            return (key, reason);
         }
-        e => e,
-    }
+        let reason = if process.resolution_is_default {
+            format!(
+                "{reason}; it is the tool radius / 20, the default, so give a coarser \
+                 resolution_mm or a larger tool"
+            )
+        } else {
+            reason
+        };
+        ("process.resolution_mm".into(), reason)
+    })
 }

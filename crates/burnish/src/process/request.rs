@@ -371,7 +371,7 @@ pub fn answer(request: Request) -> Result<Answer> {
                 .y_mm
                 .ok_or_else(|| Error::config("surface.y_mm", "the plane needs [min, max]"))?;
             let grid = PlaneGrid::new(x.map(|v| v * 1e-3), y.map(|v| v * 1e-3), resolution)
-                .map_err(|e| prefixed("surface", e))?;
+                .map_err(|e| e.in_section("surface"))?;
             match (request.trajectory, request.optimize) {
                 (Some(t), None) => {
                     let traj = trajectory_of(t)?;
@@ -480,7 +480,7 @@ fn mesh_answer(
     }
     let units = match &surface.units {
         None => Units::Mm,
-        Some(u) => Units::parse(u).map_err(|e| prefixed("surface", e))?,
+        Some(u) => Units::parse(u).map_err(|e| e.in_section("surface"))?,
     };
     let t = match (trajectory, optimize) {
         (Some(t), None) => t,
@@ -522,34 +522,16 @@ fn mesh_answer(
 /// The simulation's resolution errors under the request's key (`surface.resolution_mm`; the library
 /// names the bare key, or the experiment file's `process.resolution_mm`).
 fn resolution_key(e: Error) -> Error {
-    match e {
-        Error::Config { key, reason }
-            if key == "resolution_mm" || key == "process.resolution_mm" =>
-        {
-            Error::Config {
-                key: "surface.resolution_mm".into(),
-                reason,
-            }
-        }
-        e => e,
-    }
-}
-
-/// The error with its key prefixed by the request's section, as the user wrote it.
-fn prefixed(section: &str, e: Error) -> Error {
-    match e {
-        Error::Config { key, reason } => Error::Config {
-            key: format!("{section}.{key}"),
-            reason,
-        },
-        e => e,
-    }
+    e.rekeyed(|key, reason| match key.as_str() {
+        "resolution_mm" | "process.resolution_mm" => ("surface.resolution_mm".into(), reason),
+        _ => (key, reason),
+    })
 }
 
 impl ToolSpec {
     /// [`ToolSpec::tool`] with the keys prefixed `tool.` in errors.
     fn tool_spec_checked(&self) -> Result<Tool> {
-        self.tool().map_err(|e| prefixed("tool", e))
+        self.tool().map_err(|e| e.in_section("tool"))
     }
 }
 
