@@ -199,8 +199,10 @@ pub(crate) fn check_gaps(key: &str, t: &[Real]) -> Result<()> {
     // 1e300] gave "pivot 0 in column 7"), so say which gap it is.
     let span = t[t.len() - 1] - t[0];
     let min_gap = t.windows(2).fold(Real::INFINITY, |m, w| m.min(w[1] - w[0]));
+    // The smallest gap's index, only when a bound fails: the scan above is branch-free.
+    let at_min = || (1..t.len()).find(|&i| t[i] - t[i - 1] == min_gap);
     if !(min_gap >= MIN_GAP)
-        && let Some(i) = (1..t.len()).find(|&i| t[i] - t[i - 1] == min_gap)
+        && let Some(i) = at_min()
     {
         return Err(Error::invalid(
             key,
@@ -216,7 +218,7 @@ pub(crate) fn check_gaps(key: &str, t: &[Real]) -> Result<()> {
         ));
     }
     if !(span <= MAX_GAP_RATIO * min_gap)
-        && let Some(i) = (1..t.len()).find(|&i| t[i] - t[i - 1] == min_gap)
+        && let Some(i) = at_min()
     {
         return Err(Error::invalid(
             key,

@@ -108,9 +108,9 @@ fn stl(name: &str, bytes: &[u8]) -> Result<RawMesh> {
     // stl_io's ASCII faults name no line or word ("invalid float literal"): on a fault, the text is
     // scanned for the first line that breaks the grammar, and that line is the place.
     let ascii_fault =
-        |i: usize, reason: String| match (!binary).then(|| ascii_stl_fault(bytes)).flatten() {
+        |place: String, reason: String| match (!binary).then(|| ascii_stl_fault(bytes)).flatten() {
             Some((line, why)) => Error::mesh(name, format!("line {line}"), why),
-            None => Error::mesh(name, format!("triangle {i}"), reason),
+            None => Error::mesh(name, place, reason),
         };
     for (i, t) in reader.enumerate() {
         let t = t.map_err(|e| {
@@ -121,7 +121,7 @@ fn stl(name: &str, bytes: &[u8]) -> Result<RawMesh> {
             } else {
                 one_line(&text)
             };
-            ascii_fault(i, reason)
+            ascii_fault(format!("triangle {i}"), reason)
         })?;
         let mut tri = [0u32; 3];
         for (k, v) in t.vertices.iter().enumerate() {
@@ -129,10 +129,7 @@ fn stl(name: &str, bytes: &[u8]) -> Result<RawMesh> {
             if !v.iter().all(|x| x.is_finite()) {
                 let place = format!("triangle {i}, corner {}", k + 1);
                 let reason = format!("coordinates are not finite: {v:?}");
-                return Err(match (!binary).then(|| ascii_stl_fault(bytes)).flatten() {
-                    Some((line, why)) => Error::mesh(name, format!("line {line}"), why),
-                    None => Error::mesh(name, place, reason),
-                });
+                return Err(ascii_fault(place, reason));
             }
             tri[k] = merger.insert(&v);
         }
@@ -217,51 +214,55 @@ fn ascii_stl_fault(bytes: &[u8]) -> Option<(usize, String)> {
 /// defined so far (negative indices count back from the last one).
 fn obj_fault(bytes: &[u8]) -> Option<(usize, String)> {
     let mut vertices = 0i64;
-    for (n, line) in bytes.split(|&b| b == b'\n').enumerate() {
-        let line = String::from_utf8_lossy(line);
-        let line = line.split('#').next().unwrap_or("");
+    obj_lines(bytes, |line| {
         let mut words = line.split_whitespace();
         match words.next() {
             Some("v") => {
                 let w: Vec<&str> = words.collect();
                 if w.len() < 3 {
-                    return Some((n + 1, format!("v needs 3 numbers, got {}", w.len())));
+                    return Some(format!("v needs 3 numbers, got {}", w.len()));
                 }
                 if let Some(why) = w[..3].iter().find_map(|x| f32_word(x).err()) {
-                    return Some((n + 1, format!("v: {why}")));
+                    return Some(format!("v: {why}"));
                 }
                 vertices += 1;
             }
             Some("f") => {
                 for w in words {
                     let first = w.split('/').next().unwrap_or("");
-                    let k = match first.parse::<i64>() {
-                        Ok(k) => k,
-                        Err(_) => {
-                            return Some((
-                                n + 1,
-                                format!(
-                                    "f: vertex index {} is not an integer",
-                                    crate::error::quote(first)
-                                ),
-                            ));
-                        }
+                    let Ok(k) = first.parse::<i64>() else {
+                        return Some(format!(
+                            "f: vertex index {} is not an integer",
+                            crate::error::quote(first)
+                        ));
                     };
                     if k == 0 || k > vertices || k < -vertices {
-                        return Some((
-                            n + 1,
-                            format!(
-                                "f: vertex index {k} is out of range ({vertices} vertices so far; \
-                                 indices count from 1, negative ones back from the last)"
-                            ),
+                        return Some(format!(
+                            "f: vertex index {k} is out of range ({vertices} vertices so far; \
+                             indices count from 1, negative ones back from the last)"
                         ));
                     }
                 }
             }
             _ => {}
         }
-    }
-    None
+        None
+    })
+}
+
+/// Calls `check` on each line of an OBJ (without its `#` comment) until it finds a fault; the first
+/// fault with its 1-based line number.
+fn obj_lines(
+    bytes: &[u8],
+    mut check: impl FnMut(&str) -> Option<String>,
+) -> Option<(usize, String)> {
+    bytes
+        .split(|&b| b == b'\n')
+        .enumerate()
+        .find_map(|(n, line)| {
+            let line = String::from_utf8_lossy(line);
+            check(line.split('#').next().unwrap_or("")).map(|why| (n + 1, why))
+        })
 }
 
 /// ply-rs's messages, made readable: its `Debug` dump of an I/O error and its typo ("Couln't read
@@ -397,19 +398,12 @@ fn fan(name: &str, face: usize, idx: &[i64], out: &mut Vec<[u32; 3]>) -> Result<
 fn obj(name: &str, bytes: &[u8]) -> Result<RawMesh> {
     // tobj's triangulation turns a face of one or two vertices into a degenerate triangle that then
     // passes for a (closed!) mesh; such a face is a broken file, said with its line.
-    for (n, line) in bytes.split(|&b| b == b'\n').enumerate() {
-        let line = String::from_utf8_lossy(line);
+    if let Some((line, why)) = obj_lines(bytes, |line| {
         let mut words = line.split_whitespace();
-        if words.next() == Some("f") {
-            let k = words.take_while(|w| !w.starts_with('#')).count();
-            if k < 3 {
-                return Err(Error::mesh(
-                    name,
-                    format!("line {}", n + 1),
-                    format!("a face needs at least 3 vertices, got {k}"),
-                ));
-            }
-        }
+        let k = words.next().filter(|&w| w == "f").map(|_| words.count())?;
+        (k < 3).then(|| format!("a face needs at least 3 vertices, got {k}"))
+    }) {
+        return Err(Error::mesh(name, format!("line {line}"), why));
     }
     let mut cursor = Cursor::new(bytes);
     let options = tobj::LoadOptions {
