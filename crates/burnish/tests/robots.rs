@@ -254,14 +254,24 @@ fn rings_trailing_content_comments_and_entities_are_read_as_the_parser_reads_the
     // comment for data and call the robot complete).
     let with = Robot::from_urdf_str(&text, None, None).unwrap();
     assert!(with.has_inertia());
-    let l2 = text.find("<link name=\"l2\"").unwrap();
-    let (i0, i1) = (
-        l2 + text[l2..].find("<inertial>").unwrap(),
-        l2 + text[l2..].find("</inertial>").unwrap() + "</inertial>".len(),
-    );
-    let commented = format!("{}<!--{}-->{}", &text[..i0], &text[i0..i1], &text[i1..]);
+    // (l2_mount, fixed to l2, carries inertia of its own, which counts for l2: both are commented
+    // out.)
+    let comment_out = |text: &str, link: &str| {
+        let at = text.find(&format!("<link name=\"{link}\"")).unwrap();
+        let (i0, i1) = (
+            at + text[at..].find("<inertial>").unwrap(),
+            at + text[at..].find("</inertial>").unwrap() + "</inertial>".len(),
+        );
+        format!("{}<!--{}-->{}", &text[..i0], &text[i0..i1], &text[i1..])
+    };
+    let commented = comment_out(&comment_out(&text, "l2"), "l2_mount");
     let r = Robot::from_urdf_str(&commented, None, None).unwrap();
     assert!(!r.has_inertia());
+    // Either one alone leaves l2 with the other's inertia.
+    for link in ["l2", "l2_mount"] {
+        let r = Robot::from_urdf_str(&comment_out(&text, link), None, None).unwrap();
+        assert!(r.has_inertia(), "{link}");
+    }
     // An entity in a link's name is the character it stands for.
     let amp = text.replace("\"l2\"", "\"l&amp;2\"");
     assert_ne!(amp, text);
@@ -534,6 +544,63 @@ mod properties {
             while !text.is_char_boundary(at) { at -= 1; }
             let mutated = format!("{}{insert}{}", &text[..at], &text[at..]);
             let _ = Robot::from_urdf_str(&mutated, None, None);
+        }
+    }
+}
+
+/// A moving link without `<inertial>` whose mass sits on a link fixed to it (a flange carrying the
+/// inertia) has that mass: the dynamics equals the robot with the same inertia written on the moving
+/// link itself, its origin composed by hand from the fixed joint's pose (URDF's own semantics of an
+/// inertial frame, independent of the import's merge). It used to leave the robot without inertia.
+#[test]
+fn inertia_on_a_fixed_child_of_a_bare_moving_link_counts() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf/twisted.urdf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let l6_inertial = "    <inertial>\n      <origin xyz=\"0 0 0.02\" rpy=\"0.1 0 0\"/>\n      <mass value=\"0.4\"/>\n      <inertia ixx=\"0.0003\" ixy=\"0.0\" ixz=\"0.0\" iyy=\"0.0003\" iyz=\"0.0\" izz=\"0.0002\"/>\n    </inertial>\n";
+    let flange_inertial = "    <inertial>\n      <origin xyz=\"0 0 0.01\" rpy=\"0 0 0\"/>\n      <mass value=\"0.25\"/>\n      <inertia ixx=\"0.0002\" ixy=\"0.0\" ixz=\"0.0\" iyy=\"0.0002\" iyz=\"0.0\" izz=\"0.0003\"/>\n    </inertial>\n";
+    assert!(text.contains(l6_inertial) && text.contains(flange_inertial));
+    // l6 bare, the flange (fixed to l6 at xyz 0.01 0 0.04, rpy 0.3 0 0) with its inertia.
+    let on_flange = text.replace(l6_inertial, "");
+    // The flange bare, its inertia on l6: the centre at (0.01, 0, 0.04) + Rx(0.3) (0, 0, 0.01),
+    // the inertial frame rotated by Rx(0.3).
+    let (s, c) = 0.3f64.sin_cos();
+    let moved = flange_inertial.replace(
+        "<origin xyz=\"0 0 0.01\" rpy=\"0 0 0\"/>",
+        &format!(
+            "<origin xyz=\"0.01 {:.17} {:.17}\" rpy=\"0.3 0 0\"/>",
+            -0.01 * s,
+            0.04 + 0.01 * c
+        ),
+    );
+    let on_l6 = text
+        .replace(flange_inertial, "")
+        .replace(l6_inertial, &moved);
+    let a = Robot::from_urdf_str(&on_flange, None, None).unwrap();
+    let b = Robot::from_urdf_str(&on_l6, None, None).unwrap();
+    assert!(a.has_inertia() && b.has_inertia());
+    let mut ws = Workspace::new();
+    let mut rng = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
+    };
+    for _ in 0..100 {
+        let q = Joints::from_fn(|_, _| next());
+        let qd = Joints::from_fn(|_, _| next());
+        let qdd = Joints::from_fn(|_, _| next());
+        let ta = *dynamics::rnea(&a, &mut ws, &q, &qd, &qdd).unwrap();
+        let tb = *dynamics::rnea(&b, &mut ws, &q, &qd, &qdd).unwrap();
+        for k in 0..6 {
+            assert!(
+                (ta[k] - tb[k]).abs() <= 1e-12 * (1.0 + tb[k].abs()),
+                "joint {}: {} against {}",
+                k + 1,
+                ta[k],
+                tb[k]
+            );
         }
     }
 }

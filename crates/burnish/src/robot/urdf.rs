@@ -10,8 +10,10 @@
 //! - Limits and speeds (and efforts, accelerations and jerks where given) come from `<limit>` in SI. A
 //!   `continuous` joint gets the range `[-4 pi, 4 pi]` ([`CONTINUOUS_RANGE_RAD`]).
 //! - `<inertial>` (mass, origin xyz/rpy, tensor about the centre of mass) of each moving link, and of
-//!   every link fixed to it, feeds the dynamics; a moving link without `<inertial>` leaves the robot
-//!   without inertia, and the dynamics then names the link.
+//!   every link fixed to it (on or off the chain), feeds the dynamics; a moving link without
+//!   `<inertial>` on itself or on a link fixed to it leaves the robot without inertia, and the
+//!   dynamics then names the link. Links beyond a moving joint off the chain (a gripper's fingers)
+//!   are not part of the chain: their masses are not counted.
 //!
 //! Errors ([`Error::Urdf`]) name the element and, where it can be found in the text, its line: the
 //! parser's own faults (a missing attribute, a word that is not a number) are placed by a check of
@@ -797,9 +799,9 @@ pub fn read_chain(
         let Some(own) = links.get(cj.link.as_str()) else {
             continue;
         };
-        let Some(mut body) = link_body(&index, own)? else {
-            continue;
-        };
+        // The link's own inertia, if it has one: a link without `<inertial>` whose mass sits in a
+        // link fixed to it (a flange or a tool mount carrying the inertia) still has that mass.
+        let mut body = link_body(&index, own)?;
         // Links hanging on this one through fixed joints, with their poses in this link's frame.
         let mut stack: Vec<(&str, Pose)> = vec![(cj.link.as_str(), Pose::identity())];
         let mut seen = HashSet::new();
@@ -820,12 +822,15 @@ pub fn read_chain(
                         p.rotation.to_rotation_matrix().matrix(),
                         &p.translation.vector,
                     );
-                    body = merge(&body, &moved);
+                    body = Some(match body {
+                        Some(b) => merge(&b, &moved),
+                        None => moved,
+                    });
                 }
                 stack.push((child, p));
             }
         }
-        bodies[k] = Some(body);
+        bodies[k] = body;
     }
 
     Ok(UrdfChain {
