@@ -24,6 +24,10 @@ pub struct ToolpathArgs {
     /// Units of the file: mm or m.
     #[arg(long, default_value = "mm")]
     pub units: String,
+    /// Wind the faces of each piece of the mesh coherently on loading (closed pieces outward;
+    /// open ones to the side most faces had), instead of refusing a mesh wound inconsistently.
+    #[arg(long)]
+    pub fix_winding: bool,
     /// Raster: direction of the passes from +x in the part's x-y plane [deg] (default 0).
     #[arg(long)]
     pub direction_deg: Option<f64>,
@@ -141,6 +145,7 @@ pub fn run(a: &ToolpathArgs) -> Result<String> {
     let request = request(a)?;
     let options = MeshOptions {
         units: Units::parse(&a.units)?,
+        fix_winding: a.fix_winding,
         ..MeshOptions::default()
     };
     let mesh = Mesh::load(&a.part, &options)?;

@@ -186,3 +186,50 @@ fn bad_input_is_one_line_and_a_failure() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn fix_winding_lets_a_mesh_with_a_flipped_face_through() {
+    // A 20 x 20 mm plate of 2 x 2 quads, one triangle turned over.
+    let dir = common::tempdir("toolpath", "winding");
+    let mut obj = String::new();
+    for i in 0..3 {
+        for j in 0..3 {
+            obj += &format!("v {} {} 0\n", 10 * i, 10 * j);
+        }
+    }
+    for i in 0..2 {
+        for j in 0..2 {
+            let k = 3 * i + j + 1;
+            obj += &format!("f {} {} {}\n", k, k + 3, k + 4);
+            if (i, j) == (1, 1) {
+                obj += &format!("f {} {} {}\n", k, k + 1, k + 4);
+            } else {
+                obj += &format!("f {} {} {}\n", k, k + 4, k + 1);
+            }
+        }
+    }
+    let part = dir.join("plate.obj");
+    std::fs::write(&part, obj).unwrap();
+    let run = |extra: &[&str]| {
+        bin()
+            .arg("toolpath")
+            .arg(&part)
+            .args(["--line-spacing-mm", "5", "--point-spacing-mm", "1"])
+            .args(extra)
+            .arg("--out")
+            .arg(dir.join("out"))
+            .output()
+            .unwrap()
+    };
+    let o = run(&[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("winding") && err.contains("--fix-winding"),
+        "{err}"
+    );
+    assert!(!dir.join("out/toolpath.csv").exists());
+    let o = run(&["--fix-winding"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.join("out/toolpath.csv").exists());
+}

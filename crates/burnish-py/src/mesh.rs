@@ -26,10 +26,11 @@ pub struct Mesh {
     pub(crate) mesh: burnish::mesh::Mesh,
 }
 
-fn options(units: &str, flip: bool) -> PyResult<MeshOptions> {
+fn options(units: &str, flip: bool, fix_winding: bool) -> PyResult<MeshOptions> {
     Ok(MeshOptions {
         units: Units::parse(units).map_err(err)?,
         flip,
+        fix_winding,
         ..MeshOptions::default()
     })
 }
@@ -42,13 +43,22 @@ fn vectors<'py>(py: Python<'py>, v: &[Vec3]) -> PyResult<Bound<'py, PyArrayDyn<f
 impl Mesh {
     /// Loads a mesh file, the format chosen by the extension (``.stl``, ``.ply``, ``.obj``);
     /// ``units`` of the file's coordinates, ``"mm"`` (default) or ``"m"``; ``flip`` turns every
-    /// triangle over (for files whose faces wind inward). Raises ``BurnishError`` naming the file
+    /// triangle over (for files whose faces wind inward); ``fix_winding`` winds the faces of each
+    /// piece coherently first (closed pieces outward, open ones to the side most faces had), as
+    /// trimesh's ``repair.fix_winding``; the tool-path planner refuses a mesh wound
+    /// inconsistently. Raises ``BurnishError`` naming the file
     /// and the place for unreadable, empty or truncated files, non-finite coordinates, indices out
     /// of range, no triangles, or a size that betrays the wrong units.
     #[staticmethod]
-    #[pyo3(signature = (path, units="mm", flip=false))]
-    fn load(py: Python<'_>, path: PathBuf, units: &str, flip: bool) -> PyResult<Mesh> {
-        let options = options(units, flip)?;
+    #[pyo3(signature = (path, units="mm", flip=false, fix_winding=false))]
+    fn load(
+        py: Python<'_>,
+        path: PathBuf,
+        units: &str,
+        flip: bool,
+        fix_winding: bool,
+    ) -> PyResult<Mesh> {
+        let options = options(units, flip, fix_winding)?;
         let mesh = py
             .detach(|| burnish::mesh::Mesh::load(&path, &options))
             .map_err(err)?;
@@ -56,9 +66,10 @@ impl Mesh {
     }
 
     /// A mesh from ``vertices`` (V, 3) in ``units`` (``"m"``, the default, or ``"mm"``) and
-    /// ``triangles`` (T, 3) of vertex indices; ``name`` is used in errors.
+    /// ``triangles`` (T, 3) of vertex indices; ``name`` is used in errors; ``flip`` and
+    /// ``fix_winding`` as in :meth:`load`.
     #[staticmethod]
-    #[pyo3(signature = (vertices, triangles, units="m", flip=false, name="mesh"))]
+    #[pyo3(signature = (vertices, triangles, units="m", flip=false, name="mesh", fix_winding=false))]
     fn from_arrays(
         py: Python<'_>,
         vertices: Array<'_>,
@@ -66,8 +77,9 @@ impl Mesh {
         units: &str,
         flip: bool,
         name: &str,
+        fix_winding: bool,
     ) -> PyResult<Mesh> {
-        let options = options(units, flip)?;
+        let options = options(units, flip, fix_winding)?;
         let (v, _) = crate::convert::exact(&vertices, "vertices", &[3])?;
         let v: Vec<[Real; 3]> = v.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
         let t = indices(triangles)?;

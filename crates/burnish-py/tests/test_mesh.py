@@ -272,3 +272,19 @@ def test_far_query_points_are_errors_naming_the_point(meshes):
         m.closest_point(q)
     p, tri, dist = m.closest_point(np.array([1e90, 0.0, 0.0]))
     assert abs(dist / 1e90 - 1.0) < 1e-9
+
+
+def test_fix_winding_turns_flipped_faces_back():
+    # A 2 x 2 plate of quads, one triangle turned over: refused by the planner, whole with fix_winding.
+    v = [[0.01 * i, 0.01 * j, 0.0] for i in range(3) for j in range(3)]
+    t = []
+    for i in range(2):
+        for j in range(2):
+            k = 3 * i + j
+            t.append([k, k + 3, k + 4])
+            t.append([k, k + 1, k + 4] if (i, j) == (1, 1) else [k, k + 4, k + 1])
+    broken = burnish.Mesh.from_arrays(v, t)
+    assert broken.defects["inconsistent_edges"] > 0
+    fixed = burnish.Mesh.from_arrays(v, t, fix_winding=True)
+    assert fixed.defects["inconsistent_edges"] == 0
+    assert np.allclose(fixed.face_normals, [[0, 0, 1]] * len(t))

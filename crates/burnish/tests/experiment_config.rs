@@ -122,6 +122,15 @@ fn mesh_keys_are_checked_where_they_are_given() {
             "[path]\ntype = \"helix\"\nline_spacing_mm = 2.0\n",
             "line_spacing_mm",
         ),
+        // The winding fix is a key of mesh paths only.
+        (
+            "[path]\ntype = \"helix\"\nfix_winding = true\n",
+            "fix_winding",
+        ),
+        (
+            "[path]\ntype = \"mesh\"\nfile = \"examples/panel.stl\"\nfix_winding = \"yes\"\n",
+            "fix_winding",
+        ),
     ] {
         let err = Config::parse(text, "test")
             .and_then(|c| c.build().map(|_| ()))

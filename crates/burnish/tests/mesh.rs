@@ -224,6 +224,7 @@ fn units_and_placement_map_the_file_into_the_workpiece_frame() {
         units: Units::Mm,
         workpiece_from_part: pose,
         flip: false,
+        fix_winding: false,
     };
     let mesh = Mesh::from_triangles("tri", &tri, &[[0, 1, 2]], &options).unwrap();
     let v = mesh.vertices();
@@ -541,4 +542,174 @@ fn reader_faults_name_the_line_and_the_word() {
         &o,
     )
     .unwrap();
+}
+
+/// `mesh` with the triangles whose bit in the xorshift stream is set (each with probability
+/// `share`) turned over, as a fresh mesh in metres: the input of the winding fix.
+fn with_flips(mesh: &Mesh, seed: u64, share: f64, fix_winding: bool) -> (Mesh, usize) {
+    let mut s = seed | 1;
+    let mut flipped = 0;
+    let triangles: Vec<[u32; 3]> = mesh
+        .triangles()
+        .iter()
+        .map(|&[a, b, c]| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            if ((s >> 11) as f64 / (1u64 << 53) as f64) < share {
+                flipped += 1;
+                [a, c, b]
+            } else {
+                [a, b, c]
+            }
+        })
+        .collect();
+    let vertices: Vec<[f64; 3]> = mesh.vertices().iter().map(|v| [v.x, v.y, v.z]).collect();
+    let options = MeshOptions {
+        units: Units::M,
+        fix_winding,
+        ..MeshOptions::default()
+    };
+    let out = Mesh::from_triangles("flipped", &vertices, &triangles, &options).unwrap();
+    (out, flipped)
+}
+
+/// How many face normals of `a` point against `b`'s (same triangles, possibly turned over).
+fn opposed(a: &Mesh, b: &Mesh) -> usize {
+    a.face_normals()
+        .iter()
+        .zip(b.face_normals())
+        .filter(|(x, y)| x.dot(y) < 0.0)
+        .count()
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
+
+    /// Triangles turned over at random come back: on the closed sphere all outward whatever the
+    /// share, on the open saddle and plane to the side most triangles had in the input.
+    #[test]
+    fn fix_winding_undoes_random_flips(seed in proptest::prelude::any::<u64>(), share in 0.0f64..1.0) {
+        for file in ["meshes/sphere.ply", "meshes/saddle.ply", "meshes/plane.obj"] {
+            let original = Mesh::load(&data().join(file), &MeshOptions::default()).unwrap();
+            proptest::prop_assert!(original.defects().outward_consistent, "{}", file);
+            let closed = original.defects().closed;
+            let (broken, flipped) = with_flips(&original, seed, share, false);
+            let (fixed, _) = with_flips(&original, seed, share, true);
+            proptest::prop_assert_eq!(opposed(&broken, &original), flipped);
+            proptest::prop_assert_eq!(fixed.defects().inconsistent_edges, 0, "{}", file);
+            let n = original.triangles().len();
+            let want = if closed || 2 * flipped < n { 0 } else if 2 * flipped > n { n } else { usize::MAX };
+            if want != usize::MAX {
+                proptest::prop_assert_eq!(opposed(&fixed, &original), want, "{} ({} of {} flipped)", file, flipped, n);
+            }
+        }
+    }
+}
+
+#[test]
+fn fix_winding_refuses_a_moebius_strip_and_leaves_a_coherent_mesh_as_it_is() {
+    // A band of 24 quads about the z axis with half a twist: one-sided.
+    let n = 24;
+    let mut vertices = Vec::new();
+    for i in 0..n {
+        let u = i as f64 / n as f64 * std::f64::consts::TAU;
+        for w in [-1.0, 1.0] {
+            let (r, z) = (1.0 + 0.3 * w * (u / 2.0).cos(), 0.3 * w * (u / 2.0).sin());
+            vertices.push([r * u.cos(), r * u.sin(), z]);
+        }
+    }
+    let mut triangles = Vec::new();
+    for i in 0..n as u32 {
+        let (a, b) = (2 * i, 2 * i + 1);
+        // The last quad joins the first with its sides swapped: the half twist.
+        let (c, d) = if i + 1 == n as u32 {
+            (1, 0)
+        } else {
+            (2 * i + 2, 2 * i + 3)
+        };
+        triangles.push([a, c, b]);
+        triangles.push([b, c, d]);
+    }
+    let options = |fix_winding| MeshOptions {
+        units: Units::M,
+        fix_winding,
+        ..MeshOptions::default()
+    };
+    let strip = Mesh::from_triangles("strip", &vertices, &triangles, &options(false)).unwrap();
+    assert!(strip.defects().inconsistent_edges > 0);
+    let e = Mesh::from_triangles("strip", &vertices, &triangles, &options(true)).unwrap_err();
+    assert!(e.to_string().contains("one-sided"), "{e}");
+    // A coherent open mesh keeps every triangle as it was.
+    let saddle = Mesh::load(&data().join("meshes/saddle.ply"), &MeshOptions::default()).unwrap();
+    let (same, flipped) = with_flips(&saddle, 7, 0.0, true);
+    assert_eq!(flipped, 0);
+    assert_eq!(same.triangles(), saddle.triangles());
+}
+
+/// Against trimesh (tools/refgen/fix_winding_trimesh.py): closed meshes (an icosphere, a torus, two
+/// disjoint boxes) and an open plate with 10, 30 and 60 % of their faces turned over, repaired by
+/// trimesh.repair.fix_winding (and fix_inversion where closed). Closed: the same winding face by face.
+/// Open: trimesh keeps the side of the face its walk starts from, Burnish the side most faces had, so
+/// the two agree up to one turn of the whole plate, and Burnish's side is the majority's.
+#[test]
+fn fix_winding_agrees_with_trimesh_repair() {
+    let text = std::fs::read_to_string(data().join("fix_winding_trimesh.json")).unwrap();
+    let doc: Value = serde_json::from_str(&text).unwrap();
+    let faces = |v: &Value| -> Vec<[u32; 3]> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|f| std::array::from_fn(|k| f[k].as_u64().unwrap() as u32))
+            .collect()
+    };
+    // Whether two windings of the same triangle run the same way round.
+    let same_turn =
+        |a: [u32; 3], b: [u32; 3]| (0..3).any(|r| [a[r], a[(r + 1) % 3], a[(r + 2) % 3]] == b);
+    let options = MeshOptions {
+        units: Units::M,
+        fix_winding: true,
+        ..MeshOptions::default()
+    };
+    let cases = doc["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 12);
+    for case in cases {
+        let name = case["name"].as_str().unwrap();
+        let vertices: Vec<[f64; 3]> = doc["vertices"][name]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| std::array::from_fn(|k| p[k].as_f64().unwrap()))
+            .collect();
+        let broken = faces(&case["faces"]);
+        let want = faces(&case["trimesh_faces"]);
+        let mesh = Mesh::from_triangles(name, &vertices, &broken, &options).unwrap();
+        assert_eq!(mesh.defects().inconsistent_edges, 0, "{name}");
+        assert_eq!(mesh.defects().closed, case["closed"].as_bool().unwrap());
+        let agree = mesh
+            .triangles()
+            .iter()
+            .zip(&want)
+            .filter(|&(&a, &b)| same_turn(a, b))
+            .count();
+        let n = want.len();
+        let share = case["share"].as_f64().unwrap();
+        if mesh.defects().closed {
+            assert_eq!(
+                agree, n,
+                "{name} {share}: {agree} of {n} faces as trimesh's"
+            );
+            assert!(mesh.defects().outward_consistent, "{name}");
+        } else {
+            assert!(agree == n || agree == 0, "{name} {share}: {agree} of {n}");
+            // The side most of the broken faces had.
+            let kept = mesh
+                .triangles()
+                .iter()
+                .zip(&broken)
+                .filter(|&(&a, &b)| a == b)
+                .count();
+            assert!(2 * kept >= n, "{name} {share}: kept {kept} of {n}");
+        }
+    }
 }

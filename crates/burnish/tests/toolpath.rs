@@ -517,6 +517,22 @@ fn a_mesh_wound_inconsistently_is_refused_naming_the_edge_count() {
         e.starts_with("plate: winding: 2 edge(s) join triangles wound in opposite directions"),
         "{e}"
     );
+    assert!(e.contains("fix_winding"), "{e}");
+    // Loaded with fix_winding, the plate is whole again and plans as the good one.
+    let fixed = Mesh::from_triangles(
+        "plate",
+        &v,
+        &t,
+        &MeshOptions {
+            fix_winding: true,
+            ..MeshOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(fixed.defects().inconsistent_edges, 0);
+    assert_eq!(fixed.face_normals(), good.face_normals());
+    let (a, b) = (plan(&good, &r).unwrap(), plan(&fixed, &r).unwrap());
+    assert_eq!(a.passes.len(), b.passes.len());
 }
 
 /// A 100 x 60 mm plate (2 mm grid) with a 20 x 20 mm hole at x in [40, 60], y in [20, 40].

@@ -145,11 +145,18 @@ class Mesh:
     """A part's triangle mesh in the workpiece frame [m]: vertices, triangles, normals, defects."""
 
     @staticmethod
-    def load(path: Union[str, PathLike[str]], units: str = "mm", flip: bool = False) -> Mesh:
-        """A mesh file (.stl, .ply, .obj) in ``units`` (``"mm"`` or ``"m"``)."""
+    def load(
+        path: Union[str, PathLike[str]], units: str = "mm", flip: bool = False, fix_winding: bool = False
+    ) -> Mesh:
+        """A mesh file (.stl, .ply, .obj) in ``units`` (``"mm"`` or ``"m"``); ``fix_winding`` orients the faces coherently."""
     @staticmethod
     def from_arrays(
-        vertices: ArrayLike, triangles: ArrayLike, units: str = "m", flip: bool = False, name: str = "mesh"
+        vertices: ArrayLike,
+        triangles: ArrayLike,
+        units: str = "m",
+        flip: bool = False,
+        name: str = "mesh",
+        fix_winding: bool = False,
     ) -> Mesh:
         """A mesh from vertices (V, 3) in ``units`` and triangles (T, 3) of vertex indices."""
     @property

@@ -130,7 +130,8 @@ impl Default for RobotSection {
 ///   [`crate::mesh::MAX_PART_SIZE_M`]);
 /// - `mesh` (a tool path planned on a part, issue 11): `file` (STL, PLY or OBJ, relative to the
 ///   configuration file), `units` (`"mm"` or `"m"`), `part_xyz_mm`, `part_rpy_deg` (the part in the
-///   workpiece frame), `planner` (`"raster"`, `"cross-hatch"`, `"boundary"`, `"spiral"`) and the
+///   workpiece frame), `fix_winding` (orient the faces coherently on loading, default false),
+///   `planner` (`"raster"`, `"cross-hatch"`, `"boundary"`, `"spiral"`) and the
 ///   planner's keys (`burnish::toolpath::PlannerParams`: `direction_deg`, `line_spacing_mm`,
 ///   `point_spacing_mm`, `min_segment_mm`, `min_hole_mm`, `spacing`, `snake`, `cross_angle_deg`,
 ///   `offset_mm`, `count`, `axis_point_mm`, `axis`, `pitch_mm`); the tool in `[tool]`.
@@ -194,6 +195,9 @@ pub struct PathSection {
         deserialize_with = "exact::option::<_, 3>"
     )]
     pub part_rpy_deg: Option<[Real; 3]>,
+    /// Orient the part's faces coherently on loading (mesh; default false).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fix_winding: Option<bool>,
     /// The planner (mesh).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub planner: Option<PlannerKind>,
@@ -258,6 +262,7 @@ impl Default for PathSection {
             units: None,
             part_xyz_mm: None,
             part_rpy_deg: None,
+            fix_winding: None,
             planner: None,
             direction_deg: None,
             line_spacing_mm: None,
@@ -293,6 +298,7 @@ impl PathSection {
                 "units",
                 "part_xyz_mm",
                 "part_rpy_deg",
+                "fix_winding",
                 "planner",
                 "direction_deg",
                 "line_spacing_mm",
@@ -333,6 +339,7 @@ impl PathSection {
         add("units", self.units.is_some());
         add("part_xyz_mm", self.part_xyz_mm.is_some());
         add("part_rpy_deg", self.part_rpy_deg.is_some());
+        add("fix_winding", self.fix_winding.is_some());
         add("planner", self.planner.is_some());
         add("direction_deg", self.direction_deg.is_some());
         add("line_spacing_mm", self.line_spacing_mm.is_some());
@@ -396,6 +403,7 @@ impl PathSection {
                 self.units.get_or_insert(crate::mesh::Units::default());
                 self.part_xyz_mm.get_or_insert([0.0; 3]);
                 self.part_rpy_deg.get_or_insert([0.0; 3]);
+                self.fix_winding.get_or_insert(false);
                 self.planner.get_or_insert(d.planner);
                 self.point_spacing_mm.get_or_insert(d.point_spacing_mm);
                 // The planner's own keys only, so that the printed configuration shows what it uses.
@@ -438,6 +446,7 @@ impl PathSection {
             units: self.units.unwrap_or_default(),
             part_xyz_mm: self.part_xyz_mm.unwrap_or([0.0; 3]),
             part_rpy_deg: self.part_rpy_deg.unwrap_or([0.0; 3]),
+            fix_winding: self.fix_winding.unwrap_or(false),
             planner: PlannerParams {
                 planner: self.planner.unwrap_or(d.planner),
                 direction_deg: self.direction_deg.unwrap_or(d.direction_deg),

@@ -86,8 +86,14 @@ pub struct MeshOptions {
     /// The part's frame in the workpiece frame: vertices are scaled to metres, then mapped by this
     /// pose (default identity).
     pub workpiece_from_part: Pose,
-    /// Turn every triangle over (for files whose faces wind inward; default false).
+    /// Turn every triangle over (for files whose faces wind inward; default false). With
+    /// `fix_winding`, after it.
     pub flip: bool,
+    /// Wind the triangles of each connected piece coherently before anything else (default false):
+    /// a closed piece gets outward normals, an open one the side most of its triangles had in the
+    /// file. Without it, a mesh wound inconsistently loads, and its defect report counts the edges,
+    /// but the tool-path planner refuses it. A one-sided piece (a Moebius strip) is an error.
+    pub fix_winding: bool,
 }
 
 impl Default for MeshOptions {
@@ -96,6 +102,7 @@ impl Default for MeshOptions {
             units: Units::Mm,
             workpiece_from_part: Pose::identity(),
             flip: false,
+            fix_winding: false,
         }
     }
 }
@@ -250,6 +257,18 @@ impl Mesh {
             }
             vertices
         };
+        if options.fix_winding {
+            // Before the flip (which then turns the coherent result over) and before the pose and
+            // the scale (which leave the sign of a volume as it is).
+            topology::fix_winding(&vertices, &mut triangles).map_err(|(a, b)| {
+                Error::mesh(
+                    name,
+                    format!("triangles {a} and {b}"),
+                    "the surface is one-sided (a Moebius strip): no winding of its faces is \
+                     consistent, so it cannot be fixed",
+                )
+            })?;
+        }
         if options.flip {
             for t in &mut triangles {
                 t.swap(1, 2);

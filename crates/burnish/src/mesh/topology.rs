@@ -133,19 +133,7 @@ pub(crate) fn defects(
     face_normals: &[Vec3],
     degenerate: usize,
 ) -> Defects {
-    // (undirected key, forward flag, triangle); forward = the half-edge runs from the lower index.
-    let mut half: Vec<(u64, u32)> = Vec::with_capacity(3 * triangles.len());
-    for (ti, t) in triangles.iter().enumerate() {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            if a == b {
-                continue;
-            }
-            let key = ((a.min(b) as u64) << 32) | a.max(b) as u64;
-            half.push((key, ((ti as u32) << 1) | (a < b) as u32));
-        }
-    }
-    half.sort_unstable_by_key(|h| h.0);
+    let half = half_edges(triangles);
     let (mut boundary, mut non_manifold, mut inconsistent) = (0, 0, 0);
     let mut boundary_half: Vec<(u32, u32)> = Vec::new();
     let mut i = 0;
@@ -196,6 +184,133 @@ pub(crate) fn defects(
         outward_consistent: inconsistent == 0 && signed_volume.is_none_or(|v| v > 0.0),
         loops,
     }
+}
+
+/// The half-edges of `triangles` sorted on their undirected key: `(key, triangle << 1 | forward)`,
+/// where the key holds the lower vertex index in its high 32 bits and forward says the half-edge
+/// runs from the lower index. Edges of a triangle with a repeated vertex are left out.
+fn half_edges(triangles: &[[u32; 3]]) -> Vec<(u64, u32)> {
+    let mut half: Vec<(u64, u32)> = Vec::with_capacity(3 * triangles.len());
+    for (ti, t) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if a == b {
+                continue;
+            }
+            let key = ((a.min(b) as u64) << 32) | a.max(b) as u64;
+            half.push((key, ((ti as u32) << 1) | (a < b) as u32));
+        }
+    }
+    half.sort_unstable_by_key(|h| h.0);
+    half
+}
+
+/// Turns triangles over so that every piece of the mesh is wound coherently (what trimesh's
+/// `repair.fix_winding` and MeshLab's "Re-Orient all faces coherently" do): a breadth-first walk
+/// over the edges shared by exactly two triangles makes each neighbour traverse the shared edge
+/// opposite to the triangle it was reached from. Each connected piece then keeps the side most
+/// of its triangles had in the file, and a closed piece (no edge of its own with one triangle or
+/// more than two) is turned to enclose a positive volume, its normals facing outward. Edges of three
+/// or more triangles join nothing in the walk (their pieces are oriented apart).
+///
+/// Returns how many triangles were turned over.
+///
+/// # Errors
+/// The triangles `(a, b)` where the walk meets a triangle that needs both sides: the piece is
+/// one-sided (a Moebius strip) and no winding is consistent.
+pub(crate) fn fix_winding(
+    vertices: &[[Real; 3]],
+    triangles: &mut [[u32; 3]],
+) -> std::result::Result<usize, (usize, usize)> {
+    let n = triangles.len();
+    let half = half_edges(triangles);
+    // Neighbours across manifold edges, as a compressed table: (triangle, must the two differ in
+    // turn-over state?) The two differ when they traverse the edge in the same direction.
+    let mut degree = vec![0u32; n + 1];
+    // Triangles with an edge of one, or of three or more, triangles: their piece is not closed.
+    let mut open = vec![false; n];
+    let mut pairs = Vec::new();
+    let mut i = 0;
+    while i < half.len() {
+        let mut j = i + 1;
+        while j < half.len() && half[j].0 == half[i].0 {
+            j += 1;
+        }
+        if j - i == 2 {
+            let (a, b) = (half[i].1, half[i + 1].1);
+            let (ta, tb) = ((a >> 1) as usize, (b >> 1) as usize);
+            if ta != tb {
+                pairs.push((ta, tb, (a & 1) == (b & 1)));
+                degree[ta] += 1;
+                degree[tb] += 1;
+            }
+        } else {
+            for h in &half[i..j] {
+                open[(h.1 >> 1) as usize] = true;
+            }
+        }
+        i = j;
+    }
+    let mut start = vec![0usize; n + 1];
+    for t in 0..n {
+        start[t + 1] = start[t] + degree[t] as usize;
+    }
+    let mut fill = start.clone();
+    let mut adjacent = vec![(0u32, false); start[n]];
+    for &(a, b, differ) in &pairs {
+        adjacent[fill[a]] = (b as u32, differ);
+        fill[a] += 1;
+        adjacent[fill[b]] = (a as u32, differ);
+        fill[b] += 1;
+    }
+    // State per triangle: 0 unvisited, 1 kept, 2 turned over.
+    let mut state = vec![0u8; n];
+    let mut piece = Vec::new();
+    let mut turned = 0;
+    for seed in 0..n {
+        if state[seed] != 0 {
+            continue;
+        }
+        piece.clear();
+        state[seed] = 1;
+        piece.push(seed);
+        let mut head = 0;
+        while head < piece.len() {
+            let t = piece[head];
+            head += 1;
+            for &(u, differ) in &adjacent[start[t]..start[t + 1]] {
+                let u = u as usize;
+                let want = if differ { 3 - state[t] } else { state[t] };
+                if state[u] == 0 {
+                    state[u] = want;
+                    piece.push(u);
+                } else if state[u] != want {
+                    return Err((t, u));
+                }
+            }
+        }
+        let flips = piece.iter().filter(|&&t| state[t] == 2).count();
+        let mut invert = 2 * flips > piece.len();
+        if !piece.iter().any(|&t| open[t]) {
+            // Closed: the divergence theorem's volume, with the walk's orientation.
+            let volume: Real = piece
+                .iter()
+                .map(|&t| {
+                    let [a, b, c] = triangles[t].map(|k| Vec3::from(vertices[k as usize]));
+                    let v = a.dot(&b.cross(&c));
+                    if state[t] == 2 { -v } else { v }
+                })
+                .sum();
+            invert = volume < 0.0;
+        }
+        for &t in &piece {
+            if (state[t] == 2) != invert {
+                triangles[t].swap(1, 2);
+                turned += 1;
+            }
+        }
+    }
+    Ok(turned)
 }
 
 /// Chains directed boundary edges `(a, b)` into closed loops; chains that do not close (at

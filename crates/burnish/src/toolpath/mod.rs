@@ -205,9 +205,10 @@ pub fn plan(mesh: &Mesh, request: &ToolpathRequest) -> Result<Toolpath> {
             "winding",
             format!(
                 "{bad} edge(s) join triangles wound in opposite directions (their normals \
-                 disagree), so passes and tool axes would break there; orient the faces \
-                 consistently first (trimesh.repair.fix_winding, or MeshLab's \"Re-Orient all \
-                 faces coherently\")"
+                 disagree), so passes and tool axes would break there; load it with \
+                 fix_winding to orient the faces coherently (`burnish toolpath --fix-winding`, \
+                 `fix_winding = true` in the experiment's mesh path, `fix_winding=True` in \
+                 Python)"
             ),
         ));
     }
@@ -421,6 +422,10 @@ pub struct MeshPathSpec {
     /// The part's frame in the workpiece frame: roll, pitch, yaw [deg] (default zero).
     #[serde(default)]
     pub part_rpy_deg: [Real; 3],
+    /// Wind the faces of each piece coherently on loading (default false; see
+    /// [`crate::mesh::MeshOptions::fix_winding`]).
+    #[serde(default)]
+    pub fix_winding: bool,
     /// Planner parameters.
     #[serde(flatten)]
     pub planner: PlannerParams,
@@ -475,6 +480,7 @@ impl MeshPathSpec {
                 r,
             ),
             flip: false,
+            fix_winding: self.fix_winding,
         };
         let mesh = Mesh::load(&base_dir.join(&self.file), &options)?;
         let request = ToolpathRequest {
