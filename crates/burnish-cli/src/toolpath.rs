@@ -172,8 +172,16 @@ pub fn run(a: &ToolpathArgs) -> Result<String> {
     }
     let f = &summary.fidelity;
     let d = &summary.mesh.defects;
+    let rewound = if a.fix_winding {
+        format!(
+            " ({} triangle(s) turned over to wind coherently)",
+            mesh.rewound()
+        )
+    } else {
+        String::new()
+    };
     Ok(format!(
-        "{}: {} triangles, {} vertices; {} boundary loop(s), {} non-manifold edge(s), {} inconsistently wound edge(s), {} degenerate triangle(s)\n\
+        "{}: {} triangles, {} vertices; {} boundary loop(s), {} non-manifold edge(s), {} inconsistently wound edge(s){rewound}, {} degenerate triangle(s)\n\
          {} planner: {} pass(es), {} points, {:.1} mm of passes, travel {:.1} -> {:.1} mm\n\
          smooth passes: within {:.4} mm of the mesh, tool axis within {:.3} deg of the mesh normal, |ds/ds_arc - 1| <= {:.1e}\n\
          wrote {}/toolpath.csv, toolpath.json, toolpath.svg\n",

@@ -232,4 +232,12 @@ fn fix_winding_lets_a_mesh_with_a_flipped_face_through() {
     let o = run(&["--fix-winding"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(dir.join("out/toolpath.csv").exists());
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains("0 inconsistently wound edge(s) (1 triangle(s) turned over"),
+        "{said}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("out/toolpath.json")).unwrap()).unwrap();
+    assert_eq!(json["summary"]["mesh"]["rewound_triangles"], 1);
 }

@@ -116,6 +116,8 @@ pub struct Mesh {
     face_normals: Vec<Vec3>,
     vertex_normals: Vec<Vec3>,
     degenerate: usize,
+    /// Triangles turned over by [`MeshOptions::fix_winding`].
+    rewound: usize,
     /// Built on first use: parry's mesh with its BVH.
     shape: OnceLock<Option<TriMesh>>,
     defects: OnceLock<Defects>,
@@ -162,6 +164,8 @@ pub struct MeshStats {
     pub area_m2: Real,
     /// The defect report.
     pub defects: Defects,
+    /// Triangles turned over on loading by [`MeshOptions::fix_winding`] (0 without it).
+    pub rewound_triangles: usize,
 }
 
 impl Mesh {
@@ -257,10 +261,11 @@ impl Mesh {
             }
             vertices
         };
+        let mut rewound = 0;
         if options.fix_winding {
             // Before the flip (which then turns the coherent result over) and before the pose and
             // the scale (which leave the sign of a volume as it is).
-            topology::fix_winding(&vertices, &mut triangles).map_err(|(a, b)| {
+            rewound = topology::fix_winding(&vertices, &mut triangles).map_err(|(a, b)| {
                 Error::mesh(
                     name,
                     format!("triangles {a} and {b}"),
@@ -380,6 +385,7 @@ impl Mesh {
             face_normals,
             vertex_normals,
             degenerate,
+            rewound,
             shape: OnceLock::new(),
             defects: OnceLock::new(),
         })
@@ -415,6 +421,11 @@ impl Mesh {
         bounds(&self.vertices)
     }
 
+    /// How many triangles [`MeshOptions::fix_winding`] turned over on loading (0 without it).
+    pub fn rewound(&self) -> usize {
+        self.rewound
+    }
+
     /// The defect report (computed on first call).
     pub fn defects(&self) -> &Defects {
         self.defects.get_or_init(|| {
@@ -444,6 +455,7 @@ impl Mesh {
             bbox_min_m: lo.into(),
             bbox_max_m: hi.into(),
             area_m2: area,
+            rewound_triangles: self.rewound,
             defects: self.defects().clone(),
         }
     }
