@@ -8,13 +8,13 @@
 - B-spline: fit and evaluation against SciPy (bench/bspline_scipy.py);
 - plan: the whole default experiment, compute only (crates/burnish/benches/plan.rs);
 - robots (bench/robot_peers.py), the Python API (bench/python_api.py), meshes and tool paths
-  (bench/toolpath_trimesh.py), time-optimal timing (bench/topp_toppra.py), removal (bench/removal.py);
+  (bench/toolpath_trimesh.py, bench/fix_winding_trimesh.py), time-optimal timing (bench/topp_toppra.py), removal (bench/removal.py);
 - the IRB120 kernels of the commit before the general serial chain against the working tree, in
   alternation (bench/kernel_ab.py; builds that commit in a worktree under /tmp the first time).
 
 Run from anywhere, on a quiet machine:  /work/venv/bin/python bench/run_all.py [--quick]
 Needs the Python packages numpy, scipy, pin (Pinocchio), roboticstoolbox-python, toppra, trimesh,
-ur-analytic-ik, py-opw-kinematics and maturin; g++ and libeigen3-dev for the C++ peer.
+ur-analytic-ik, py-opw-kinematics, networkx and maturin; g++ and libeigen3-dev for the C++ peer.
 """
 import datetime
 import json
@@ -175,6 +175,7 @@ def main():
          markdown("robot_peers.py", *(["--quick"] if quick else []))),
         ("Python API (bench/python_api.py)", markdown("python_api.py")),
         ("Meshes and tool paths (bench/toolpath_trimesh.py)", markdown("toolpath_trimesh.py")),
+        ("Mesh re-winding (bench/fix_winding_trimesh.py)", markdown("fix_winding_trimesh.py")),
         ("Time-optimal timing (bench/topp_toppra.py)", markdown("topp_toppra.py")),
         ("Material removal (bench/removal.py)", markdown("removal.py")),
     ]

@@ -7,6 +7,10 @@
 //!
 //! The mesh: z = 10 sin(x / 20) cos(y / 25) mm on a 300 x 300 mm grid of 709 x 709 vertices
 //! (1 002 528 triangles), written once to target/bench-data/wave-1e6.stl.
+//!
+//! Group `mesh_winding`: `MeshOptions::fix_winding` on the same surface at 224 x 224 vertices
+//! (99 458 triangles) with 30 % of them turned over (bench/fix_winding_trimesh.py builds the same
+//! mesh and times `trimesh.repair.fix_winding` on it): the load from arrays without and with the fix.
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -148,5 +152,71 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// Vertices per side of the winding benchmark's grid.
+const WINDING_GRID: usize = 224;
+
+/// The winding benchmark's mesh [m]: the wave on a 224 x 224 grid, each triangle turned over when
+/// the xorshift64 (13, 7, 17) stream from 0x9E3779B97F4A7C15 gives a number below 0.3 (53-bit
+/// uniform), one number per triangle in order.
+pub fn winding_mesh() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let n = WINDING_GRID;
+    let mut vertices = Vec::with_capacity(n * n);
+    for i in 0..n {
+        for j in 0..n {
+            let x = -HALF + 2.0 * HALF * i as f64 / (n - 1) as f64;
+            let y = -HALF + 2.0 * HALF * j as f64 / (n - 1) as f64;
+            let z = 10.0 * (x / 20.0).sin() * (y / 25.0).cos();
+            vertices.push([x * 1e-3, y * 1e-3, z * 1e-3]);
+        }
+    }
+    let id = |i: usize, j: usize| (i * n + j) as u32;
+    let mut triangles = Vec::with_capacity(2 * (n - 1) * (n - 1));
+    // All first triangles of the quads, then all second ones (numpy's concatenate in the script).
+    for second in [false, true] {
+        for i in 0..n - 1 {
+            for j in 0..n - 1 {
+                triangles.push(if second {
+                    [id(i, j), id(i + 1, j + 1), id(i, j + 1)]
+                } else {
+                    [id(i, j), id(i + 1, j), id(i + 1, j + 1)]
+                });
+            }
+        }
+    }
+    let mut s = 0x9E37_79B9_7F4A_7C15u64;
+    for t in &mut triangles {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        if ((s >> 11) as f64 / (1u64 << 53) as f64) < 0.3 {
+            t.swap(1, 2);
+        }
+    }
+    (vertices, triangles)
+}
+
+fn bench_winding(c: &mut Criterion) {
+    let (vertices, triangles) = winding_mesh();
+    let plain = MeshOptions {
+        units: burnish::mesh::Units::M,
+        ..MeshOptions::default()
+    };
+    let fixing = MeshOptions {
+        fix_winding: true,
+        ..plain
+    };
+    let fixed = Mesh::from_triangles("wave", &vertices, &triangles, &fixing).unwrap();
+    assert_eq!(fixed.defects().inconsistent_edges, 0);
+    let mut g = c.benchmark_group("mesh_winding");
+    g.sample_size(20);
+    g.bench_function("from-triangles-1e5", |b| {
+        b.iter(|| black_box(Mesh::from_triangles("wave", &vertices, &triangles, &plain).unwrap()))
+    });
+    g.bench_function("fix-winding-1e5", |b| {
+        b.iter(|| black_box(Mesh::from_triangles("wave", &vertices, &triangles, &fixing).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_winding);
 criterion_main!(benches);
