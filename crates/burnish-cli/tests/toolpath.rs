@@ -12,15 +12,17 @@ fn mesh(name: &str) -> PathBuf {
         .join(name)
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("burnish-toolpath-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// A fresh temporary directory (removed when the test passes) and the output folder in it, which
+/// the command creates.
+fn tmp(name: &str) -> (common::TempDir, PathBuf) {
+    let dir = common::tempdir("toolpath", name);
+    let out = dir.join("out");
+    (dir, out)
 }
 
 #[test]
 fn raster_on_the_saddle_writes_csv_json_and_svg() {
-    let out = tmp("saddle");
+    let (_dir, out) = tmp("saddle");
     let o = bin()
         .args(["toolpath"])
         .arg(mesh("saddle.ply"))
@@ -110,14 +112,11 @@ fn raster_on_the_saddle_writes_csv_json_and_svg() {
         String::from_utf8_lossy(&o.stdout)
     );
     assert!(out.join("toolpath.csv").exists());
-    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
 fn bad_input_is_one_line_and_a_failure() {
-    let out = tmp("bad");
-    let dir = std::env::temp_dir().join(format!("burnish-toolpath-input-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let (dir, out) = tmp("bad");
     let empty = dir.join("empty.stl");
     std::fs::write(&empty, b"").unwrap();
     let truncated = dir.join("cut.stl");
@@ -184,13 +183,12 @@ fn bad_input_is_one_line_and_a_failure() {
         assert_eq!(err.trim_end().lines().count(), 1, "{err}");
         assert!(!out.join("toolpath.csv").exists());
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn fix_winding_lets_a_mesh_with_a_flipped_face_through() {
     // A 20 x 20 mm plate of 2 x 2 quads, one triangle turned over.
-    let dir = common::tempdir("toolpath", "winding");
+    let (dir, _) = tmp("winding");
     let mut obj = String::new();
     for i in 0..3 {
         for j in 0..3 {

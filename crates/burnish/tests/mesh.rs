@@ -484,46 +484,25 @@ fn reader_faults_name_the_line_and_the_word() {
             "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex {v}\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n"
         )
     };
-    let e = err("a.stl", MeshFormat::Stl, &facet("1 banana 0"));
-    assert!(
-        e.contains("line 5") && e.contains("\"banana\" is not a number"),
-        "{e}"
-    );
-    let e = err("a.stl", MeshFormat::Stl, &facet("1 1e300 0"));
-    assert!(
-        e.contains("line 5") && e.contains("single-precision"),
-        "{e}"
-    );
-    let e = err(
-        "a.stl",
-        MeshFormat::Stl,
-        "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid t\n",
-    );
-    assert!(
-        e.contains("line 2") && e.contains("2 vertices, not 3"),
-        "{e}"
-    );
-    let e = err(
-        "a.obj",
-        MeshFormat::Obj,
-        "v 0 0 0\nv zero 0 0\nv 0 1 0\nf 1 2 3\n",
-    );
-    assert!(
-        e.contains("line 2") && e.contains("\"zero\" is not a number"),
-        "{e}"
-    );
-    let e = err(
-        "a.obj",
-        MeshFormat::Obj,
-        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
-    );
-    assert!(e.contains("line 4") && e.contains("vertex index 9"), "{e}");
-    let e = err(
-        "a.obj",
-        MeshFormat::Obj,
-        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n",
-    );
-    assert!(e.contains("line 4") && e.contains("vertex index 0"), "{e}");
+    // (file, format, text, the line and the words the message must name)
+    let cases: [(&str, MeshFormat, String, &str, &str); 6] = [
+        ("a.stl", MeshFormat::Stl, facet("1 banana 0"), "line 5", "\"banana\" is not a number"),
+        ("a.stl", MeshFormat::Stl, facet("1 1e300 0"), "line 5", "single-precision"),
+        (
+            "a.stl",
+            MeshFormat::Stl,
+            "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid t\n".into(),
+            "line 2",
+            "2 vertices, not 3",
+        ),
+        ("a.obj", MeshFormat::Obj, "v 0 0 0\nv zero 0 0\nv 0 1 0\nf 1 2 3\n".into(), "line 2", "\"zero\" is not a number"),
+        ("a.obj", MeshFormat::Obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n".into(), "line 4", "vertex index 9"),
+        ("a.obj", MeshFormat::Obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n".into(), "line 4", "vertex index 0"),
+    ];
+    for (name, format, text, line, words) in &cases {
+        let e = err(name, *format, text);
+        assert!(e.contains(line) && e.contains(words), "{text:?}: {e}");
+    }
     let e = err(
         "a.ply",
         MeshFormat::Ply,

@@ -226,7 +226,7 @@ pub(crate) fn fix_winding(
     let half = half_edges(triangles);
     // Neighbours across manifold edges, as a compressed table: (triangle, must the two differ in
     // turn-over state?) The two differ when they traverse the edge in the same direction.
-    let mut degree = vec![0u32; n + 1];
+    let mut degree = vec![0u32; n];
     // Triangles with an edge of one, or of three or more, triangles: their piece is not closed.
     let mut open = vec![false; n];
     let mut pairs = Vec::new();
