@@ -380,6 +380,40 @@ fn parser_faults_name_the_element_and_its_line() {
             "{from} -> {to}: {m:?} lacks {place:?} or {words:?}"
         );
     }
+    // Values that parse but no body has: the message names the element and shows the numbers as
+    // written (l1's <inertial> has an rpy, so the tensor in the link frame would differ).
+    let l1 = line_of(&text, "<link name=\"l1\">");
+    let inertia = "<inertia ixx=\"0.03\" ixy=\"0.001\" ixz=\"-0.002\" iyy=\"0.025\"";
+    for (from, to, place, words) in [
+        (
+            "<mass value=\"4.1\"/>",
+            "<mass value=\"-4.1\"/>",
+            format!("link \"l1\" <inertial> <mass> (line {l1})"),
+            "must be finite and >= 0, got -4.1",
+        ),
+        (
+            inertia,
+            "<inertia ixx=\"-0.03\" ixy=\"0.001\" ixz=\"-0.002\" iyy=\"0.025\"",
+            format!("link \"l1\" <inertial> <inertia> (line {l1})"),
+            "positive semi-definite, got [-0.03, 0.025, 0.02, 0.001, -0.002, 0.0005]",
+        ),
+        (
+            inertia,
+            "<inertia ixx=\"0.06\" ixy=\"0.001\" ixz=\"-0.002\" iyy=\"0.025\"",
+            format!("link \"l1\" <inertial> <inertia> (line {l1})"),
+            "triangle inequality",
+        ),
+    ] {
+        let bad = text.replacen(from, to, 1);
+        assert_ne!(bad, text, "{from}");
+        let m = Robot::from_urdf_str(&bad, None, None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            m.contains(&place) && m.contains(words) && !m.contains("mass_kg"),
+            "{from} -> {to}: {m:?} lacks {place:?} or {words:?}"
+        );
+    }
     // Outside the schema's places nothing is checked, as the parser reads nothing there: an
     // <origin> inside a <gazebo> extension, a <joint> inside a <transmission>.
     let extended = text.replace(

@@ -342,12 +342,28 @@ fn link_body(index: &TextIndex, link: &urdf_rs::Link) -> Result<Option<RigidBody
     }
     let frame = urdf_pose(&i.origin);
     let at_com = RigidBody::from_entries(i.mass.value, [0.0; 3], entries);
+    // Checked as written, at the centre of mass in the <inertial> frame: the message then shows the
+    // file's numbers, and the checks (mass >= 0, a positive semi-definite tensor that meets the
+    // triangle inequality) do not change with the frame. The key the check names is a robot-file
+    // key (`mass_kg`); here the element is named instead.
+    if let Err(e) = at_com.validate("inertial") {
+        let (element, reason) = match e {
+            Error::Config { key, reason } => {
+                let element = match key.rsplit('.').next() {
+                    Some("mass_kg") => " <inertial> <mass>",
+                    Some("inertia_kg_m2") => " <inertial> <inertia>",
+                    _ => " <inertial>",
+                };
+                (element, reason)
+            }
+            other => (" <inertial>", other.to_string()),
+        };
+        return Err(err(element, reason));
+    }
     let body = at_com.transformed(
         frame.rotation.to_rotation_matrix().matrix(),
         &frame.translation.vector,
     );
-    body.validate(&format!("link \"{}\" <inertial>", link.name))
-        .map_err(|e| err(" <inertial>", e.to_string()))?;
     Ok(Some(body))
 }
 
