@@ -40,7 +40,10 @@ pub fn run(input: impl Read, output: impl Write) -> Result<()> {
             Err(anyhow!("request: longer than {MAX_REQUEST_BYTES} bytes"))
         }
         Ok(_) => serde_json::from_slice::<Request>(&bytes)
-            .map_err(|e| anyhow!("request: {}", burnish::error::shorten(&e.to_string())))
+            .map_err(|e| {
+                let message = burnish::error::plain_serde_message(&e.to_string(), "an object");
+                anyhow!("request: {}", burnish::error::shorten(&message))
+            })
             .and_then(|r| answer(r).map_err(anyhow::Error::from)),
     };
     drop(bytes);

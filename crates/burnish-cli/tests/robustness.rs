@@ -551,6 +551,38 @@ fn d15_d16_d17_messages_name_the_key_in_its_unit_shortened_and_escaped() {
     );
     let line = check("[robot]\npreset = \"a\0b\"\n", &["\\u{0}"]);
     assert!(!line.contains('\0'));
+    // A mistyped float is quoted as written, not in its 301 digits; a mistyped section is "a
+    // table", not the Rust struct behind it.
+    let line = check(
+        "[robot]\npreset = 1e300\n",
+        &["line 2", "floating point `1e300`, expected a string"],
+    );
+    assert!(line.len() < 120, "{line}");
+    check("[robot]\npreset = -1e-300\n", &["floating point `-1e-300`"]);
+    let line = check("robot = 5\n", &["line 1", "expected a table"]);
+    assert!(!line.contains("struct"), "{line}");
+}
+
+#[test]
+fn json_requests_say_object_not_the_rust_struct() {
+    let limits = r#"{"s":[0,1],"q":[[0,0,0,0,0,0],[1,1,1,1,1,1]],"limits":5}"#;
+    let start = r#"{"method":"bspline","t":[0,1],"q":[[0],[1]],"start":5}"#;
+    let surface = r#"{"tool":{"footprint":"flat","radius_mm":5},"surface":5}"#;
+    for (command, request) in [("topp", limits), ("interp", start), ("removal", surface)] {
+        let o = with_stdin_bytes(&[command], request.as_bytes());
+        assert_eq!(o.status.code(), Some(1), "{command}");
+        let line = error_line(&o);
+        assert!(
+            line.contains("expected an object") && !line.contains("struct"),
+            "{command}: {line}"
+        );
+    }
+    let o = with_stdin_bytes(&["fk"], b"5\n{\"q\":5}\n");
+    let answers = lines(&o);
+    assert!(
+        answers.iter().all(|a| !a.to_string().contains("struct")),
+        "{answers:?}"
+    );
 }
 
 #[test]

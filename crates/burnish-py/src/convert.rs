@@ -294,7 +294,7 @@ pub fn from_json<T: serde::de::DeserializeOwned>(
 ) -> PyResult<T> {
     serde_path_to_error::deserialize(value).map_err(|e| {
         let at = e.path().to_string();
-        let inner = e.into_inner().to_string();
+        let inner = burnish::error::plain_serde_message(&e.into_inner().to_string(), "a dict");
         let place = if at == "." {
             path.trim_end_matches([' ', ':']).to_string()
         } else {

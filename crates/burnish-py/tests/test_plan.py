@@ -110,6 +110,9 @@ def test_errors_are_burnish_errors_with_the_cli_message(tmp_path):
         burnish.plan({"path": {"radius_mm": "a"}})
     with pytest.raises(burnish.BurnishError, match=r"config dict: nodes.cuont: unknown field `cuont`"):
         burnish.plan({"nodes": {"cuont": 3}})
+    # A section given as a number is "a dict", not the Rust struct behind it.
+    with pytest.raises(burnish.BurnishError, match=r"config dict: path: invalid type: integer `5`, expected a dict$"):
+        burnish.plan({"path": 5})
     with pytest.raises(burnish.BurnishError, match=r"path.radius_mm: must be finite and positive, got -1"):
         burnish.plan({"path": {"radius_mm": -1.0}})
     with pytest.raises(burnish.BurnishError, match=r"expected 3 numbers, got 4"):

@@ -316,19 +316,76 @@ pub fn fixed(x: Real, digits: usize) -> String {
     }
 }
 
+/// The 1-based line a TOML error points at and that line's text (trimmed), when the parser gives
+/// a span.
+pub(crate) fn toml_line<'a>(text: &'a str, e: &toml::de::Error) -> Option<(usize, &'a str)> {
+    let span = e.span()?;
+    let start = span.start.min(text.len());
+    // The span may fall inside a multi-byte character of hostile input: find a boundary.
+    let start = (0..=start)
+        .rev()
+        .find(|&i| text.is_char_boundary(i))
+        .unwrap_or(0);
+    let line_no = text[..start].matches('\n').count() + 1;
+    Some((line_no, text.lines().nth(line_no - 1).unwrap_or("").trim()))
+}
+
+/// serde's message with the Rust types it quotes (`expected struct SurfaceSpec`, `as i128`)
+/// replaced by what the user wrote there: `container` is "a table" for TOML, "an object" for JSON.
+pub fn plain_serde_message(message: &str, container: &str) -> String {
+    const STRUCT: &str = "expected struct ";
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    while let Some(i) = rest.find(STRUCT) {
+        out.push_str(&rest[..i]);
+        out.push_str("expected ");
+        out.push_str(container);
+        let after = &rest[i + STRUCT.len()..];
+        let end = after
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(after.len());
+        rest = &after[end..];
+    }
+    out.push_str(rest);
+    // An integer beyond i64 is "integer `99999999999999999999` as i128": the width is ours, as are
+    // the names of the number types.
+    for (rust, plain) in [
+        ("` as i128", "`"),
+        ("expected f64", "expected a number"),
+        ("expected usize", "expected a whole number >= 0"),
+        ("expected u64", "expected a whole number >= 0"),
+        ("expected u32", "expected a whole number >= 0"),
+        ("expected i64", "expected a whole number"),
+    ] {
+        out = out.replace(rust, plain);
+    }
+    out
+}
+
+/// A TOML error's own message on one line, shortened, with the numbers it quotes in the form
+/// [`num`] gives: serde spells out the value of a mistyped float digit by digit (`radius = 1e300`
+/// came back as "invalid type: floating point `1000...`", 301 digits).
+pub(crate) fn toml_message(e: &toml::de::Error) -> String {
+    let message = plain_serde_message(&e.message().replace('\n', " "), "a table");
+    let mut out = String::with_capacity(message.len());
+    // Every other piece between backticks is quoted.
+    for (i, piece) in message.trim().split('`').enumerate() {
+        if i > 0 {
+            out.push('`');
+        }
+        match piece.parse::<Real>() {
+            Ok(v) if i % 2 == 1 && piece.len() > 20 && v.is_finite() => out.push_str(&num(v)),
+            _ => out.push_str(piece),
+        }
+    }
+    shorten(&out)
+}
+
 /// A TOML error as an [`Error::Parse`] naming the source, the line and (shortened) its text.
 pub fn toml_error(source: &str, text: &str, e: &toml::de::Error) -> Error {
     let mut line = None;
-    let mut reason = shorten(e.message().replace('\n', " ").trim());
-    if let Some(span) = e.span() {
-        let start = span.start.min(text.len());
-        // The span may fall inside a multi-byte character of hostile input: find a boundary.
-        let start = (0..=start)
-            .rev()
-            .find(|&i| text.is_char_boundary(i))
-            .unwrap_or(0);
-        let line_no = text[..start].matches('\n').count() + 1;
-        let shown = text.lines().nth(line_no - 1).unwrap_or("").trim();
+    let mut reason = toml_message(e);
+    if let Some((line_no, shown)) = toml_line(text, e) {
         line = Some(line_no);
         reason = format!("`{}`: {reason}", shorten(shown));
     }
@@ -342,6 +399,78 @@ pub fn toml_error(source: &str, text: &str, e: &toml::de::Error) -> Error {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn serde_messages_say_table_or_object_not_the_rust_type() {
+        assert_eq!(
+            plain_serde_message(
+                "invalid type: integer `5`, expected struct SurfaceSpec at line 1 column 54",
+                "an object"
+            ),
+            "invalid type: integer `5`, expected an object at line 1 column 54"
+        );
+        assert_eq!(
+            plain_serde_message("expected struct A_1, expected struct B", "a table"),
+            "expected a table, expected a table"
+        );
+        assert_eq!(
+            plain_serde_message(
+                "integer `99999999999999999999` as i128, expected f64",
+                "a table"
+            ),
+            "integer `99999999999999999999`, expected a number"
+        );
+        let unchanged = "invalid type: integer `5`, expected a sequence";
+        assert_eq!(plain_serde_message(unchanged, "a table"), unchanged);
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct Outer {
+            inner: Inner,
+        }
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct Inner {
+            x: Real,
+        }
+        let text = "inner = 5\n";
+        let e = toml::from_str::<Outer>(text).unwrap_err();
+        let m = toml_error("cell.toml", text, &e).to_string();
+        assert!(
+            m.contains("expected a table") && !m.contains("Inner"),
+            "{m}"
+        );
+    }
+
+    #[test]
+    fn toml_errors_quote_mistyped_floats_as_numbers_not_digit_runs() {
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct Named {
+            name: String,
+        }
+        for (value, quoted) in [
+            ("1e300", "`1e300`"),
+            ("-1e-300", "`-1e-300`"),
+            ("2.5", "`2.5`"),
+        ] {
+            let text = format!("# a comment\nname = {value}\n");
+            let e = toml::from_str::<Named>(&text).unwrap_err();
+            let m = toml_error("cell.toml", &text, &e).to_string();
+            assert!(
+                m.contains("line 2")
+                    && m.contains(&format!("`name = {value}`"))
+                    && m.contains(&format!("floating point {quoted}")),
+                "{m}"
+            );
+            assert!(m.len() < 150, "{m}");
+            // The robot-file form says the same.
+            let e = crate::robot::RobotFile::parse(&format!("name = {value}\n")).unwrap_err();
+            assert!(
+                e.to_string().contains(&format!("floating point {quoted}")),
+                "{e}"
+            );
+        }
+    }
 
     #[test]
     fn in_section_prefixes_a_config_key_once_and_wraps_other_errors() {

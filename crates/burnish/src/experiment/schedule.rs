@@ -247,8 +247,15 @@ fn read_target(file: &FsPath, surface: &RemovalSurface) -> Result<Vec<Real>> {
     }
     let text =
         std::fs::read_to_string(file).map_err(|e| Error::io("reading the target file", &e))?;
-    let parsed: TargetFile = serde_json::from_str(&text)
-        .map_err(|e| Error::invalid("target_file", format!("not a target map: {e}")))?;
+    let parsed: TargetFile = serde_json::from_str(&text).map_err(|e| {
+        Error::invalid(
+            "target_file",
+            format!(
+                "not a target map: {}",
+                crate::error::plain_serde_message(&e.to_string(), "an object")
+            ),
+        )
+    })?;
     let rows_of = |v: &serde_json::Value| -> Result<Vec<Vec<Real>>> {
         serde_json::from_value::<Vec<Vec<Real>>>(v.clone()).map_err(|e| {
             Error::invalid(

@@ -350,14 +350,11 @@ pub fn orientation_from_keys(
 
 /// Turns a TOML error into a one-line [`Error::Config`] that names the line and the key.
 pub fn toml_error(source: &str, text: &str, e: &toml::de::Error) -> Error {
-    let location = match e.span() {
-        Some(span) => {
-            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-            format!("{source}, line {line}")
-        }
+    let location = match crate::error::toml_line(text, e) {
+        Some((line, _)) => format!("{source}, line {line}"),
         None => source.to_string(),
     };
-    Error::config(location, e.message().replace('\n', " ").trim().to_string())
+    Error::config(location, crate::error::toml_message(e))
 }
 
 impl RobotFile {
