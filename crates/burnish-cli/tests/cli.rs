@@ -547,6 +547,15 @@ fn plan_compares_the_methods_and_writes_every_output() {
         }
         let export = std::fs::read_to_string(dir.join(format!("out/export/{name}.csv"))).unwrap();
         assert!(export.lines().next().unwrap().ends_with("power6_w"));
+        // Joint 2's power is tau * 0 in the paper's experiment: written `0`, never `-0`.
+        for text in [&csv, &export] {
+            assert!(
+                text.lines()
+                    .skip(1)
+                    .all(|l| l.split(',').all(|x| x != "-0" && x != "-0.0")),
+                "{name}: a negative zero"
+            );
+        }
     }
     // Continuity measured from the data: B-spline C4, quintic C2, LSPB C1, linear C0.
     for (name, class) in [

@@ -270,8 +270,10 @@ pub fn samples_csv(samples: &Samples, extra: &[ExtraColumns]) -> String {
         }
     }
     s.push('\n');
+    // `x + 0.0` writes a negative zero (a power of a joint at rest under load) as `0`: `-0` in a
+    // spreadsheet reads as a sign error.
     for i in 0..samples.len() {
-        let _ = write!(s, "{}", samples.t[i]);
+        let _ = write!(s, "{}", samples.t[i] + 0.0);
         for v in [
             &samples.q[i],
             &samples.qd[i],
@@ -279,12 +281,12 @@ pub fn samples_csv(samples: &Samples, extra: &[ExtraColumns]) -> String {
             &samples.qddd[i],
         ] {
             for x in v.iter() {
-                let _ = write!(s, ",{x}");
+                let _ = write!(s, ",{}", x + 0.0);
             }
         }
         for e in extra {
             for x in e.values.get(i).map_or(&[Real::NAN; 6], |v| v) {
-                let _ = write!(s, ",{x}");
+                let _ = write!(s, ",{}", x + 0.0);
             }
         }
         s.push('\n');

@@ -96,14 +96,14 @@ pub fn nodes_csv(nodes: &[NodeState]) -> String {
     for n in nodes {
         let p = n.cartesian.pose.translation.vector;
         let q = n.cartesian.pose.rotation.quaternion();
-        let _ = write!(
-            s,
-            "{},{},{},{},{},{},{},{}",
-            n.t, p.x, p.y, p.z, q.w, q.i, q.j, q.k
-        );
+        // Negative zeros as `0` (`x + 0.0`), as in the trajectory CSVs.
+        let _ = write!(s, "{}", n.t + 0.0);
+        for x in [p.x, p.y, p.z, q.w, q.i, q.j, q.k] {
+            let _ = write!(s, ",{}", x + 0.0);
+        }
         for v in [&n.joints.q, &n.joints.qd, &n.joints.qdd] {
             for x in v.iter() {
-                let _ = write!(s, ",{x}");
+                let _ = write!(s, ",{}", x + 0.0);
             }
         }
         s.push('\n');
