@@ -54,7 +54,7 @@ enum Command {
         /// Replace the output folder even if it is not empty and was not written by Burnish.
         #[arg(long)]
         force: bool,
-        /// Write controller exports (RAPID, ROS, CSV) also for methods that break a joint limit.
+        /// Write controller exports (RAPID, URScript, ROS, CSV) also for methods that break a joint limit.
         #[arg(long)]
         allow_violations: bool,
         /// Print the effective configuration, every default included, and exit.

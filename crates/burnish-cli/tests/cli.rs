@@ -547,6 +547,8 @@ fn plan_compares_the_methods_and_writes_every_output() {
         }
         let export = std::fs::read_to_string(dir.join(format!("out/export/{name}.csv"))).unwrap();
         assert!(export.lines().next().unwrap().ends_with("power6_w"));
+        // URScript only for UR-class robots unless asked for.
+        assert!(!dir.join(format!("out/export/{name}.script")).exists());
         // Joint 2's power is tau * 0 in the paper's experiment: written `0`, never `-0`.
         for text in [&csv, &export] {
             assert!(
@@ -1037,4 +1039,47 @@ fn the_schedule_example_follows_its_scheduled_feed_and_says_so() {
         feed.contains("scheduled feed"),
         "the feed plot lacks the schedule"
     );
+}
+
+#[test]
+fn a_ur5e_plan_writes_urscript_programs_and_they_can_be_switched_off() {
+    let dir = tempdir("urscript");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    std::fs::copy(root.join("panel.stl"), dir.join("panel.stl")).unwrap();
+    let config = std::fs::read_to_string(root.join("panel.toml"))
+        .unwrap()
+        .replace("preset = \"irb120\"", "preset = \"ur5e\"");
+    std::fs::write(dir.join("ur.toml"), &config).unwrap();
+    let o = run_in(&dir, &["plan", "ur.toml", "--out", "o", "-q"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for name in ["linear", "lspb", "quintic", "bspline", "cartesian"] {
+        let text = std::fs::read_to_string(dir.join(format!("o/export/{name}.script"))).unwrap();
+        let parsed = burnish_report::export::parse_urscript(&text).unwrap();
+        assert_eq!(parsed.program, format!("burnish_path_{name}"));
+        assert!(parsed.stops && parsed.approach.is_some() && parsed.servoj.len() > 1000);
+        assert!(text.contains("Universal Robots UR5e"), "{name}");
+    }
+    // Off by the key; a bad period named by its key, before anything is written.
+    std::fs::write(
+        dir.join("off.toml"),
+        format!("{config}\n[export]\nurscript = false\n"),
+    )
+    .unwrap();
+    let o = run_in(&dir, &["plan", "off.toml", "--out", "off", "-q"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!dir.join("off/export/bspline.script").exists());
+    assert!(dir.join("off/export/bspline.mod").exists());
+    std::fs::write(
+        dir.join("bad.toml"),
+        format!("{config}\n[export]\nurscript_period_ms = 5.0\n"),
+    )
+    .unwrap();
+    let o = run_in(&dir, &["plan", "bad.toml", "--out", "bad", "-q"]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("export.urscript_period_ms") && e.contains("got 5"),
+        "{e}"
+    );
+    assert!(!dir.join("bad").exists());
 }

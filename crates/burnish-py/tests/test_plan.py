@@ -103,6 +103,15 @@ def test_a_dict_and_a_file_give_the_same_plan(tmp_path):
     assert np.array_equal(a.nodes["q"], b.nodes["q"]) and np.array_equal(b.nodes["q"], c.nodes["q"])
     files = a.write(tmp_path / "o")
     assert "report.html" not in files
+    # URScript only when asked for on an arm that is not UR-class; then one program per method.
+    assert not any(f.endswith(".script") for f in files)
+    cfg["export"] = {"urscript": True, "urscript_period_ms": 16.0}
+    files = burnish.plan(cfg).write(tmp_path / "ur")
+    scripts = sorted(f for f in files if f.endswith(".script"))
+    assert len(scripts) == 5, files
+    text = (tmp_path / "ur" / scripts[0]).read_text()
+    assert text.startswith("def burnish_path_") and text.endswith("  stopj(2.0)\nend\n")
+    assert ", 0, 0, 0.0160, 0.1000, 300)" in text
 
 
 def test_errors_are_burnish_errors_with_the_cli_message(tmp_path):

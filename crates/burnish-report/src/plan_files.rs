@@ -16,7 +16,10 @@ use burnish::nodes::NodeState;
 use burnish::trajectory::State;
 use burnish::{Error, Real, Result, paper};
 
-use crate::export::{ExtraColumns, RapidOptions, rapid_module, ros_joint_trajectory, samples_csv};
+use crate::export::{
+    ExtraColumns, RapidOptions, UrScriptOptions, rapid_module, ros_joint_trajectory, samples_csv,
+    urscript_program,
+};
 use crate::html::{Figure, ReportData, Scene, SceneMethod, Section, Table, render};
 use crate::output::OutputDir;
 use crate::plots::{PALETTE, Panel, RGBColor, Series, panels_svg, path3d_svg, workspace_svg};
@@ -140,7 +143,8 @@ pub fn add_method_files(out: &mut OutputDir, r: &Plan) -> Result<()> {
     Ok(())
 }
 
-/// `export/<method>.mod`, `.csv` (with torques and power) and `.json` (ROS) per the `[export]` section,
+/// `export/<method>.mod` (RAPID), `.script` (URScript), `.csv` (with torques and power) and `.json`
+/// (ROS) per the `[export]` section,
 /// for every method that keeps its joint limits (every method with `allow_violations`); returns the
 /// methods left out.
 ///
@@ -154,11 +158,12 @@ pub fn add_exports(
     let x = &r.config.export;
     let robot = &r.setup.robot;
     let names: [String; 6] = std::array::from_fn(|i| format!("joint_{}", i + 1));
+    let urscript = wants_urscript(x, robot);
     let mut withheld = Vec::new();
     for m in &r.methods {
         let name = m.kind().name();
         if !m.violations.is_empty() && !allow_violations {
-            if x.rapid || x.csv || x.ros_json {
+            if x.rapid || urscript || x.csv || x.ros_json {
                 withheld.push(m.kind());
             }
             continue;
@@ -178,6 +183,23 @@ pub fn add_exports(
             let text = rapid_module(robot, m.built.trajectory.as_ref(), &options)
                 .map_err(|e| e.within(format!("RAPID export of {name}")))?;
             out.write(format!("export/{name}.mod"), text)?;
+        }
+        if urscript {
+            let options = UrScriptOptions {
+                program: format!("{}_{}", x.urscript_program, name),
+                period_s: x.urscript_period_ms * 1e-3,
+                lookahead_s: x.urscript_lookahead_ms * 1e-3,
+                gain: x.urscript_gain,
+                approach_speed_rad_s: x.urscript_approach_deg_s.to_radians(),
+                comment: format!(
+                    "Method: {}; path: {}",
+                    m.kind().label(),
+                    r.setup.path.describe()
+                ),
+            };
+            let text = urscript_program(robot, m.built.trajectory.as_ref(), &options)
+                .map_err(|e| e.within(format!("URScript export of {name}")))?;
+            out.write(format!("export/{name}.script"), text)?;
         }
         if x.csv {
             let (tau, power): (Vec<[Real; 6]>, Vec<[Real; 6]>) = match &m.energy_trace {
@@ -216,6 +238,16 @@ pub fn add_exports(
         }
     }
     Ok(withheld)
+}
+
+/// Whether `[export]` asks for URScript programs: `urscript` as set, or when unset, for robots
+/// whose IK is the UR-class solver (the UR3e/5e/10e/16e structure).
+pub fn wants_urscript(
+    x: &burnish::experiment::config::ExportSection,
+    robot: &burnish::Robot,
+) -> bool {
+    x.urscript
+        .unwrap_or_else(|| robot.ik_solver().kind() == burnish::kinematics::ik::SolverKind::Ur)
 }
 
 /// A plot and where it goes.

@@ -16,7 +16,7 @@ pub const MAX_SAMPLES: usize = 500_001;
 pub const MAX_LIMIT_CHECKS: usize = 20_000_000;
 /// Largest number of frames of the report's 3D animation.
 pub const MAX_ANIMATION_FRAMES: usize = 100_000;
-/// Largest number of joint targets in one RAPID module.
+/// Largest number of joint targets in one RAPID module or URScript program (the `servoj` lines).
 pub const MAX_RAPID_TARGETS: usize = 250_000;
 /// Most feed-scheduling passes (`[process] iterations`): each re-simulates the whole path.
 pub const MAX_SCHEDULE_PASSES: usize = 20;

@@ -38,6 +38,10 @@ use crate::toolpath::{MeshPathSpec, PlannerKind, PlannerParams, Spacing, ToolPar
 pub const DEFAULT_SPEED_MM_S: Real = crate::paper::AXIAL_SPEED_M_S * 1e3;
 /// Default resampling period of the RAPID targets [ms].
 pub const DEFAULT_RAPID_PERIOD_MS: Real = 40.0;
+
+/// Default resampling period of the URScript export [ms]: one `servoj` per 8 ms, the CB3 control
+/// period and four e-series periods.
+pub const DEFAULT_URSCRIPT_PERIOD_MS: Real = 8.0;
 /// Default frame period of the report's 3D animation [ms].
 pub const DEFAULT_ANIMATION_PERIOD_MS: Real = 40.0;
 /// Default number of Monte Carlo workspace samples shown in the report.
@@ -755,6 +759,21 @@ pub struct ExportSection {
     pub rapid_procedure: String,
     /// Resampling period of the RAPID targets [ms].
     pub rapid_period_ms: Real,
+    /// Universal Robots URScript programs (`<method>.script`, one `servoj` per period); unset: for
+    /// robots with the UR-class IK solver only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub urscript: Option<bool>,
+    /// Program name prefix (the method is appended: `burnish_path_bspline`).
+    pub urscript_program: String,
+    /// Resampling period of the `servoj` targets [ms]: a multiple of 2 ms (the e-series control
+    /// period; use 8 ms, the default, or a multiple of it, on a CB3).
+    pub urscript_period_ms: Real,
+    /// `servoj` lookahead time [ms], 30 to 200 (UR's range).
+    pub urscript_lookahead_ms: Real,
+    /// `servoj` proportional gain, 100 to 2000 (UR's range).
+    pub urscript_gain: Real,
+    /// Joint speed of the `movej` approach to the first target [deg/s].
+    pub urscript_approach_deg_s: Real,
     /// ROS trajectory_msgs/JointTrajectory JSON (`<method>.json`).
     pub ros_json: bool,
     /// CSV with torques and power per joint (`<method>.csv`).
@@ -768,6 +787,12 @@ impl Default for ExportSection {
             rapid_module: "BurnishPath".into(),
             rapid_procedure: "main".into(),
             rapid_period_ms: DEFAULT_RAPID_PERIOD_MS,
+            urscript: None,
+            urscript_program: "burnish_path".into(),
+            urscript_period_ms: DEFAULT_URSCRIPT_PERIOD_MS,
+            urscript_lookahead_ms: 100.0,
+            urscript_gain: 300.0,
+            urscript_approach_deg_s: 20.0,
             ros_json: true,
             csv: true,
         }
@@ -1331,6 +1356,22 @@ impl Config {
                 x.rapid_period_ms * 1e-3,
                 bounds::MAX_RAPID_TARGETS,
                 "RAPID targets per module",
+            )?;
+        }
+        if x.urscript != Some(false) {
+            check_urscript_options(x)?;
+            for m in &methods {
+                check_urscript_identifier(
+                    "export.urscript_program",
+                    &format!("{}_{}", x.urscript_program, m.name()),
+                )?;
+            }
+            bounds::check_count(
+                "export.urscript_period_ms",
+                duration,
+                x.urscript_period_ms * 1e-3,
+                bounds::MAX_RAPID_TARGETS,
+                "servoj targets per program",
             )?;
         }
         let r = &self.report;
@@ -2022,6 +2063,72 @@ pub fn check_rapid_identifier(key: &str, name: &str) -> Result<()> {
                 name.len()
             ),
         ));
+    }
+    Ok(())
+}
+
+/// Checks that `name` is a URScript identifier: a letter, then ASCII letters, digits or underscores
+/// (URScript manual, "Variables and types"); `key` names the setting in the error.
+///
+/// # Errors
+/// [`Error::Config`] naming the key and the (quoted, shortened) value.
+pub fn check_urscript_identifier(key: &str, name: &str) -> Result<()> {
+    let ok_first = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic());
+    let ok_rest = name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+    if !ok_first || !ok_rest || name.len() > 63 {
+        return Err(Error::config(
+            key,
+            format!(
+                "{} is not a URScript name (a letter, then letters, digits or _, at most 63)",
+                quote(name)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks the URScript keys of `[export]`: the program name, a period that is a whole number of
+/// 2 ms control steps (the controller rounds `servoj`'s time to its period, so another value would
+/// stretch or shrink the motion), and the lookahead, gain and approach speed within UR's ranges.
+///
+/// # Errors
+/// [`Error::Config`] naming the key and the value.
+pub fn check_urscript_options(x: &ExportSection) -> Result<()> {
+    check_urscript_identifier("export.urscript_program", &x.urscript_program)?;
+    let p = x.urscript_period_ms;
+    let steps = p / 2.0;
+    if !(p.is_finite() && p >= 2.0 && (steps - steps.round()).abs() < 1e-9) {
+        return Err(Error::config(
+            "export.urscript_period_ms",
+            format!(
+                "must be a whole number of 2 ms control steps (2, 4, 8, ...), got {}",
+                num(p)
+            ),
+        ));
+    }
+    for (key, v, lo, hi, unit) in [
+        (
+            "export.urscript_lookahead_ms",
+            x.urscript_lookahead_ms,
+            30.0,
+            200.0,
+            " ms",
+        ),
+        ("export.urscript_gain", x.urscript_gain, 100.0, 2000.0, ""),
+        (
+            "export.urscript_approach_deg_s",
+            x.urscript_approach_deg_s,
+            0.1,
+            180.0,
+            " deg/s",
+        ),
+    ] {
+        if !(v.is_finite() && (lo..=hi).contains(&v)) {
+            return Err(Error::config(
+                key,
+                format!("must lie in [{lo}, {hi}]{unit}, got {}", num(v)),
+            ));
+        }
     }
     Ok(())
 }
