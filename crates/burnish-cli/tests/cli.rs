@@ -1043,37 +1043,47 @@ fn the_schedule_example_follows_its_scheduled_feed_and_says_so() {
 
 #[test]
 fn a_ur5e_plan_writes_urscript_programs_and_they_can_be_switched_off() {
+    // examples/panel-ur5e.toml as a user runs it: the panel's boundary path on a UR5e at a constant
+    // feed, out to URScript.
     let dir = tempdir("urscript");
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
-    std::fs::copy(root.join("panel.stl"), dir.join("panel.stl")).unwrap();
-    let config = std::fs::read_to_string(root.join("panel.toml"))
-        .unwrap()
-        .replace("preset = \"irb120\"", "preset = \"ur5e\"");
-    std::fs::write(dir.join("ur.toml"), &config).unwrap();
-    let o = run_in(&dir, &["plan", "ur.toml", "--out", "o", "-q"]);
+    for f in ["panel.stl", "panel-ur5e.toml"] {
+        std::fs::copy(root.join(f), dir.join(f)).unwrap();
+    }
+    let o = run_in(&dir, &["plan", "panel-ur5e.toml", "--out", "o", "-q"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("o/summary.json")).unwrap())
+            .unwrap();
     for name in ["linear", "lspb", "quintic", "bspline", "cartesian"] {
+        assert!(
+            !dir.join(format!("o/export/{name}.mod")).exists(),
+            "rapid = false"
+        );
         let text = std::fs::read_to_string(dir.join(format!("o/export/{name}.script"))).unwrap();
         let parsed = burnish_report::export::parse_urscript(&text).unwrap();
         assert_eq!(parsed.program, format!("burnish_path_{name}"));
-        assert!(parsed.stops && parsed.approach.is_some() && parsed.servoj.len() > 1000);
+        assert!(parsed.stops && parsed.approach.is_some());
         assert!(text.contains("Universal Robots UR5e"), "{name}");
+        // The servoj times add up to the method's duration, to within one 2 ms control step.
+        let duration = summary["methods"][name]["duration_s"].as_f64().unwrap();
+        let total: f64 = parsed.servoj.iter().map(|s| s.1).sum();
+        assert!(
+            (total - duration).abs() <= 0.002,
+            "{name}: {total} against {duration}"
+        );
     }
     // Off by the key; a bad period named by its key, before anything is written.
-    std::fs::write(
-        dir.join("off.toml"),
-        format!("{config}\n[export]\nurscript = false\n"),
-    )
-    .unwrap();
+    let config = std::fs::read_to_string(dir.join("panel-ur5e.toml")).unwrap();
+    let off = config.replace("rapid = false", "rapid = false\nurscript = false");
+    std::fs::write(dir.join("off.toml"), off).unwrap();
     let o = run_in(&dir, &["plan", "off.toml", "--out", "off", "-q"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!dir.join("off/export/bspline.script").exists());
-    assert!(dir.join("off/export/bspline.mod").exists());
-    std::fs::write(
-        dir.join("bad.toml"),
-        format!("{config}\n[export]\nurscript_period_ms = 5.0\n"),
-    )
-    .unwrap();
+    assert!(dir.join("off/export/bspline.json").exists());
+    let bad = config.replace("urscript_period_ms = 8.0", "urscript_period_ms = 5.0");
+    assert_ne!(bad, config);
+    std::fs::write(dir.join("bad.toml"), bad).unwrap();
     let o = run_in(&dir, &["plan", "bad.toml", "--out", "bad", "-q"]);
     assert_eq!(o.status.code(), Some(1));
     let e = String::from_utf8_lossy(&o.stderr);
