@@ -1044,7 +1044,8 @@ fn the_schedule_example_follows_its_scheduled_feed_and_says_so() {
 #[test]
 fn a_ur5e_plan_writes_urscript_programs_and_they_can_be_switched_off() {
     // examples/panel-ur5e.toml as a user runs it: the panel's boundary path on a UR5e at a constant
-    // feed, out to URScript.
+    // feed, out to URScript. (With its 80 deg/s2 the automatic grid's first grids leave a segment at
+    // rest at both ends: the timing was refused as infeasible until a finer grid was tried.)
     let dir = tempdir("urscript");
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
     for f in ["panel.stl", "panel-ur5e.toml"] {

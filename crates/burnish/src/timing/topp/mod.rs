@@ -243,8 +243,9 @@ impl Limits {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Options {
     /// Number of grid points (both ends included); `None` (the default): refined until the duration
-    /// changes by less than 0.04 % when the grid doubles (with jerk limits:
-    /// [`default_jerk_gridpoints`]).
+    /// changes by less than 0.04 % when the grid doubles, and past any grid too coarse to be
+    /// feasible (only the finest, [`MAX_GRIDPOINTS`], may then call the path infeasible; with jerk
+    /// limits: [`default_jerk_gridpoints`]).
     pub gridpoints: Option<usize>,
     /// Path speed at the start [unit of s / s] (default 0: rest).
     pub sd_start: Real,
@@ -467,16 +468,27 @@ pub fn time_optimal_capped(
         Some(n) => second_order(&mut ev, limits, options, n),
         None => {
             let mut n = AUTO_START_POINTS.max(2 * path.breakpoints().len() + 1);
-            let mut coarse = second_order(&mut ev, limits, options, n)?;
+            let mut coarse: Option<Solution> = None;
             loop {
-                let fine_n = 2 * n - 1;
-                let fine = second_order(&mut ev, limits, options, fine_n)?;
-                let change = (coarse.duration() - fine.duration()).abs() / fine.duration();
-                if change < AUTO_REL_CHANGE || 2 * fine_n - 1 > MAX_GRIDPOINTS {
-                    return Ok(fine);
+                let last = 2 * n - 1 > MAX_GRIDPOINTS;
+                match second_order(&mut ev, limits, options, n) {
+                    Ok(fine) => {
+                        let settled = coarse.as_ref().is_some_and(|c| {
+                            (c.duration() - fine.duration()).abs() / fine.duration()
+                                < AUTO_REL_CHANGE
+                        });
+                        if settled || last {
+                            return Ok(fine);
+                        }
+                        coarse = Some(fine);
+                    }
+                    // A grid too coarse for a sharp turn of the joint path can leave a segment
+                    // whose certified bounds collapse to rest at both ends; a finer grid resolves
+                    // the turn. Only the finest grid's verdict is final.
+                    Err(Error::Infeasible { .. }) if !last => coarse = None,
+                    Err(e) => return Err(e),
                 }
-                coarse = fine;
-                n = fine_n;
+                n = 2 * n - 1;
             }
         }
     }
