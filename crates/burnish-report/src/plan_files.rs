@@ -158,7 +158,7 @@ pub fn add_exports(
     let x = &r.config.export;
     let robot = &r.setup.robot;
     let names: [String; 6] = std::array::from_fn(|i| format!("joint_{}", i + 1));
-    let urscript = wants_urscript(x, robot);
+    let urscript = x.writes_urscript(robot);
     let mut withheld = Vec::new();
     for m in &r.methods {
         let name = m.kind().name();
@@ -238,16 +238,6 @@ pub fn add_exports(
         }
     }
     Ok(withheld)
-}
-
-/// Whether `[export]` asks for URScript programs: `urscript` as set, or when unset, for robots
-/// whose IK is the UR-class solver (the UR3e/5e/10e/16e structure).
-pub fn wants_urscript(
-    x: &burnish::experiment::config::ExportSection,
-    robot: &burnish::Robot,
-) -> bool {
-    x.urscript
-        .unwrap_or_else(|| robot.ik_solver().kind() == burnish::kinematics::ik::SolverKind::Ur)
 }
 
 /// A plot and where it goes.

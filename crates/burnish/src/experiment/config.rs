@@ -780,6 +780,15 @@ pub struct ExportSection {
     pub csv: bool,
 }
 
+impl ExportSection {
+    /// Whether URScript programs are written for `robot`: `urscript` as set, or when unset, for
+    /// robots whose IK is the UR-class solver (the UR3e/5e/10e/16e structure).
+    pub fn writes_urscript(&self, robot: &Robot) -> bool {
+        self.urscript
+            .unwrap_or_else(|| robot.ik_solver().kind() == crate::kinematics::ik::SolverKind::Ur)
+    }
+}
+
 impl Default for ExportSection {
     fn default() -> Self {
         ExportSection {
@@ -1360,6 +1369,10 @@ impl Config {
         }
         if x.urscript != Some(false) {
             check_urscript_options(x)?;
+        }
+        // The count and the names only where programs are written: a long job on an arm that is
+        // not UR-class writes none.
+        if x.writes_urscript(&robot) {
             for m in &methods {
                 check_urscript_identifier(
                     "export.urscript_program",
