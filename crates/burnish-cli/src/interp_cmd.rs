@@ -93,12 +93,8 @@ fn end_values(name: &str, ends: &Option<Ends>, orders: usize, dof: usize) -> Res
 
 /// Computes the answer to one request.
 pub fn answer(text: &str) -> Result<Value> {
-    let input: Input = serde_json::from_str(text).map_err(|e| {
-        anyhow!(
-            "input: {}",
-            burnish::error::plain_serde_message(&e.to_string(), "an object")
-        )
-    })?;
+    let input: Input =
+        serde_json::from_str(text).map_err(|e| anyhow!("input: {}", crate::io::json_reason(&e)))?;
     let n = input.t.len();
     let dof = input
         .q

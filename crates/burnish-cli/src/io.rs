@@ -86,3 +86,9 @@ pub fn error_line(message: &str) {
     }
     let _ = writeln!(std::io::stderr(), "error: {line}");
 }
+
+/// A serde_json error of a request in the user's words: "an object", not the Rust struct behind it
+/// (see [`burnish::error::plain_serde_message`]).
+pub fn json_reason(e: &serde_json::Error) -> String {
+    burnish::error::plain_serde_message(&e.to_string(), "an object")
+}

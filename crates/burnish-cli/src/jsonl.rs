@@ -134,7 +134,7 @@ fn rows6(m: &nalgebra::Matrix6<f64>) -> Value {
 /// A serde_json error without its "at line 1 column N" (every request is one line; the caller
 /// numbers the lines), with the column kept.
 fn json_error(e: &serde_json::Error) -> anyhow::Error {
-    let text = burnish::error::plain_serde_message(&e.to_string(), "an object");
+    let text = crate::io::json_reason(e);
     let message = match text.rfind(" at line ") {
         Some(i) => &text[..i],
         None => &text,

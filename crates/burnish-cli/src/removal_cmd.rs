@@ -41,8 +41,10 @@ pub fn run(input: impl Read, output: impl Write) -> Result<()> {
         }
         Ok(_) => serde_json::from_slice::<Request>(&bytes)
             .map_err(|e| {
-                let message = burnish::error::plain_serde_message(&e.to_string(), "an object");
-                anyhow!("request: {}", burnish::error::shorten(&message))
+                anyhow!(
+                    "request: {}",
+                    burnish::error::shorten(&crate::io::json_reason(&e))
+                )
             })
             .and_then(|r| answer(r).map_err(anyhow::Error::from)),
     };

@@ -51,12 +51,8 @@ fn joints(name: &str, v: &[Real]) -> Result<Joints> {
 
 /// Computes the answer to one request ([`time_joint_spline`], as JSON).
 pub fn answer(text: &str) -> Result<Value> {
-    let input: Input = serde_json::from_str(text).map_err(|e| {
-        anyhow!(
-            "input: {}",
-            burnish::error::plain_serde_message(&e.to_string(), "an object")
-        )
-    })?;
+    let input: Input =
+        serde_json::from_str(text).map_err(|e| anyhow!("input: {}", crate::io::json_reason(&e)))?;
     let q = input
         .q
         .iter()

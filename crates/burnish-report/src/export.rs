@@ -251,17 +251,29 @@ pub struct UrScriptOptions {
     pub comment: String,
 }
 
-impl Default for UrScriptOptions {
-    fn default() -> Self {
-        let x = burnish::experiment::config::ExportSection::default();
+impl UrScriptOptions {
+    /// The options of an `[export]` section (its keys in ms and deg/s, these in SI), for the
+    /// program `program` with `comment` in its header.
+    pub fn from_section(
+        x: &burnish::experiment::config::ExportSection,
+        program: String,
+        comment: String,
+    ) -> Self {
         UrScriptOptions {
-            program: x.urscript_program,
+            program,
             period_s: x.urscript_period_ms * 1e-3,
             lookahead_s: x.urscript_lookahead_ms * 1e-3,
             gain: x.urscript_gain,
             approach_speed_rad_s: x.urscript_approach_deg_s.to_radians(),
-            comment: String::new(),
+            comment,
         }
+    }
+}
+
+impl Default for UrScriptOptions {
+    fn default() -> Self {
+        let x = burnish::experiment::config::ExportSection::default();
+        UrScriptOptions::from_section(&x, x.urscript_program.clone(), String::new())
     }
 }
 
@@ -394,16 +406,14 @@ pub fn parse_urscript(text: &str) -> burnish::Result<ParsedUrScript> {
             .collect();
         Some((q.try_into().ok()?, fields))
     };
-    let lines: Vec<&str> = text
-        .lines()
-        .map(str::trim)
-        .filter(|l| !l.is_empty() && !l.starts_with('#'))
-        .collect();
+    // The last two statements, for `stops`.
+    let mut tail = ["", ""];
     for (n, line) in text.lines().enumerate() {
         let l = line.trim();
         if l.is_empty() || l.starts_with('#') {
             continue;
         }
+        tail = [tail[1], l];
         if let Some(rest) = l.strip_prefix("def ") {
             out.program = rest
                 .strip_suffix("():")
@@ -431,7 +441,7 @@ pub fn parse_urscript(text: &str) -> burnish::Result<ParsedUrScript> {
             return Err(bad(n, line));
         }
     }
-    out.stops = lines.ends_with(&["stopj(2.0)", "end"]);
+    out.stops = tail == ["stopj(2.0)", "end"];
     Ok(out)
 }
 

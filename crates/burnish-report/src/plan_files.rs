@@ -185,18 +185,15 @@ pub fn add_exports(
             out.write(format!("export/{name}.mod"), text)?;
         }
         if urscript {
-            let options = UrScriptOptions {
-                program: format!("{}_{}", x.urscript_program, name),
-                period_s: x.urscript_period_ms * 1e-3,
-                lookahead_s: x.urscript_lookahead_ms * 1e-3,
-                gain: x.urscript_gain,
-                approach_speed_rad_s: x.urscript_approach_deg_s.to_radians(),
-                comment: format!(
+            let options = UrScriptOptions::from_section(
+                x,
+                format!("{}_{}", x.urscript_program, name),
+                format!(
                     "Method: {}; path: {}",
                     m.kind().label(),
                     r.setup.path.describe()
                 ),
-            };
+            );
             let text = urscript_program(robot, m.built.trajectory.as_ref(), &options)
                 .map_err(|e| e.within(format!("URScript export of {name}")))?;
             out.write(format!("export/{name}.script"), text)?;

@@ -2046,6 +2046,13 @@ pub fn load_robot_file(path: &Path) -> Result<Robot> {
     file.build().map_err(|e| e.within(source))
 }
 
+/// An ASCII letter, then ASCII letters, digits or underscores: the identifiers of RAPID and URScript
+/// alike.
+fn is_identifier(name: &str) -> bool {
+    name.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
 /// Longest identifier RAPID accepts [characters].
 pub const RAPID_MAX_IDENT: usize = 32;
 
@@ -2056,9 +2063,7 @@ pub const RAPID_MAX_IDENT: usize = 32;
 /// # Errors
 /// [`Error::Config`] naming the key and the (quoted, shortened) value.
 pub fn check_rapid_identifier(key: &str, name: &str) -> Result<()> {
-    let ok_first = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic());
-    let ok_rest = name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-    if !ok_first || !ok_rest {
+    if !is_identifier(name) {
         return Err(Error::config(
             key,
             format!(
@@ -2086,9 +2091,7 @@ pub fn check_rapid_identifier(key: &str, name: &str) -> Result<()> {
 /// # Errors
 /// [`Error::Config`] naming the key and the (quoted, shortened) value.
 pub fn check_urscript_identifier(key: &str, name: &str) -> Result<()> {
-    let ok_first = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic());
-    let ok_rest = name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-    if !ok_first || !ok_rest || name.len() > 63 {
+    if !is_identifier(name) || name.len() > 63 {
         return Err(Error::config(
             key,
             format!(
