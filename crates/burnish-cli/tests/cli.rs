@@ -1059,7 +1059,7 @@ fn a_ur5e_plan_writes_urscript_programs_and_they_can_be_switched_off() {
     for name in ["linear", "lspb", "quintic", "bspline", "cartesian"] {
         assert!(
             !dir.join(format!("o/export/{name}.mod")).exists(),
-            "rapid = false"
+            "no RAPID for a UR arm by default"
         );
         let text = std::fs::read_to_string(dir.join(format!("o/export/{name}.script"))).unwrap();
         let parsed = burnish_report::export::parse_urscript(&text).unwrap();
@@ -1076,11 +1076,12 @@ fn a_ur5e_plan_writes_urscript_programs_and_they_can_be_switched_off() {
     }
     // Off by the key; a bad period named by its key, before anything is written.
     let config = std::fs::read_to_string(dir.join("panel-ur5e.toml")).unwrap();
-    let off = config.replace("rapid = false", "rapid = false\nurscript = false");
+    let off = config.replace("[export]", "[export]\nurscript = false\nrapid = true");
     std::fs::write(dir.join("off.toml"), off).unwrap();
     let o = run_in(&dir, &["plan", "off.toml", "--out", "off", "-q"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!dir.join("off/export/bspline.script").exists());
+    assert!(dir.join("off/export/bspline.mod").exists(), "rapid = true");
     assert!(dir.join("off/export/bspline.json").exists());
     let bad = config.replace("urscript_period_ms = 8.0", "urscript_period_ms = 5.0");
     assert_ne!(bad, config);

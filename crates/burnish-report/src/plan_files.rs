@@ -158,17 +158,18 @@ pub fn add_exports(
     let x = &r.config.export;
     let robot = &r.setup.robot;
     let names: [String; 6] = std::array::from_fn(|i| format!("joint_{}", i + 1));
+    let rapid = x.writes_rapid(robot);
     let urscript = x.writes_urscript(robot);
     let mut withheld = Vec::new();
     for m in &r.methods {
         let name = m.kind().name();
         if !m.violations.is_empty() && !allow_violations {
-            if x.rapid || urscript || x.csv || x.ros_json {
+            if rapid || urscript || x.csv || x.ros_json {
                 withheld.push(m.kind());
             }
             continue;
         }
-        if x.rapid {
+        if rapid {
             let options = RapidOptions {
                 module: format!("{}_{}", x.rapid_module, name),
                 procedure: x.rapid_procedure.clone(),

@@ -375,3 +375,39 @@ fn the_default_max_step_prints_as_written() {
     let text = Config::default().to_toml();
     assert!(text.contains("max_step_deg = 30.0"), "{text}");
 }
+
+#[test]
+fn each_robot_gets_its_controllers_program_by_default() {
+    // The IRB120 (and every arm that is not UR-class) gets RAPID, a UR arm URScript; either key, set,
+    // wins over the default.
+    let config = |extra: &str| {
+        Config::parse(&format!("[robot]\npreset = \"ur5e\"\n{extra}"), "test").unwrap()
+    };
+    let irb = Config::paper();
+    let setup = irb.build().unwrap();
+    assert!(irb.export.writes_rapid(&setup.robot));
+    assert!(!irb.export.writes_urscript(&setup.robot));
+    let kuka = Config::parse("[robot]\npreset = \"kr16-2\"\n", "test").unwrap();
+    let robot = kuka.load_robot().unwrap();
+    assert!(kuka.export.writes_rapid(&robot) && !kuka.export.writes_urscript(&robot));
+    let ur = config("");
+    let robot = ur.load_robot().unwrap();
+    assert!(!ur.export.writes_rapid(&robot));
+    assert!(ur.export.writes_urscript(&robot));
+    let both = config("[export]\nrapid = true\n");
+    assert!(both.export.writes_rapid(&robot) && both.export.writes_urscript(&robot));
+    let none = config("[export]\nurscript = false\n");
+    assert!(!none.export.writes_rapid(&robot) && !none.export.writes_urscript(&robot));
+    // A bad module name is refused unless RAPID is switched off, even where no module is written.
+    let e = config("[export]\nrapid_module = \"9lives\"\n")
+        .build()
+        .unwrap_err();
+    assert!(e.to_string().contains("export.rapid_module"), "{e}");
+    assert!(
+        config("[export]\nrapid = false\nrapid_module = \"9lives\"\n")
+            .build()
+            .is_ok()
+    );
+    // An unset key stays out of the printed configuration.
+    assert!(!ur.to_toml().contains("rapid ="), "{}", ur.to_toml());
+}

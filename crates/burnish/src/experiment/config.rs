@@ -751,8 +751,10 @@ impl Default for EnergySection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ExportSection {
-    /// ABB RAPID modules (`<method>.mod`).
-    pub rapid: bool,
+    /// ABB RAPID modules (`<method>.mod`); unset: for every robot but those with the UR-class IK
+    /// solver (a UR controller runs URScript, see `urscript`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rapid: Option<bool>,
     /// Module name prefix (the method is appended: `BurnishPath_bspline`).
     pub rapid_module: String,
     /// Procedure name.
@@ -781,18 +783,28 @@ pub struct ExportSection {
 }
 
 impl ExportSection {
+    /// Whether RAPID modules are written for `robot`: `rapid` as set, or when unset, for every robot
+    /// whose IK is not the UR-class solver.
+    pub fn writes_rapid(&self, robot: &Robot) -> bool {
+        self.rapid.unwrap_or_else(|| !is_ur_class(robot))
+    }
+
     /// Whether URScript programs are written for `robot`: `urscript` as set, or when unset, for
     /// robots whose IK is the UR-class solver (the UR3e/5e/10e/16e structure).
     pub fn writes_urscript(&self, robot: &Robot) -> bool {
-        self.urscript
-            .unwrap_or_else(|| robot.ik_solver().kind() == crate::kinematics::ik::SolverKind::Ur)
+        self.urscript.unwrap_or_else(|| is_ur_class(robot))
     }
+}
+
+/// The robot's IK is the UR-class solver: the default choice between the RAPID and URScript exports.
+fn is_ur_class(robot: &Robot) -> bool {
+    robot.ik_solver().kind() == crate::kinematics::ik::SolverKind::Ur
 }
 
 impl Default for ExportSection {
     fn default() -> Self {
         ExportSection {
-            rapid: true,
+            rapid: None,
             rapid_module: "BurnishPath".into(),
             rapid_procedure: "main".into(),
             rapid_period_ms: DEFAULT_RAPID_PERIOD_MS,
@@ -1344,20 +1356,24 @@ impl Config {
             }
         }
         let x = &self.export;
-        if x.rapid {
+        // Like URScript's below: the options unless the export is switched off, the per-method
+        // names and the target count only where modules are written (a UR arm writes none).
+        if x.rapid != Some(false) {
             check_rapid_identifier("export.rapid_module", &x.rapid_module)?;
             check_rapid_identifier("export.rapid_procedure", &x.rapid_procedure)?;
-            for m in &methods {
-                check_rapid_identifier(
-                    "export.rapid_module",
-                    &format!("{}_{}", x.rapid_module, m.name()),
-                )?;
-            }
             if !(x.rapid_period_ms.is_finite() && x.rapid_period_ms >= 1.0) {
                 return Err(Error::config(
                     "export.rapid_period_ms",
                     format!("must be at least 1 ms, got {}", num(x.rapid_period_ms)),
                 ));
+            }
+        }
+        if x.writes_rapid(&robot) {
+            for m in &methods {
+                check_rapid_identifier(
+                    "export.rapid_module",
+                    &format!("{}_{}", x.rapid_module, m.name()),
+                )?;
             }
             bounds::check_count(
                 "export.rapid_period_ms",
