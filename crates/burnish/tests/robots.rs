@@ -132,6 +132,74 @@ fn dynamics_of_a_urdf_with_fixed_links_matches_pinocchio() {
 }
 
 #[test]
+fn masses_beyond_moving_joints_off_the_chain_count_with_those_joints_at_zero() {
+    // twisted.urdf's reel (revolute, on l3, with a fixed cap) and finger (prismatic, on the flange)
+    // carry mass: the Pinocchio reference above counts them with the joints locked at zero, and so
+    // does Burnish. A reel that mimics a chain joint moves with the arm: its links are left out,
+    // which is the robot without their inertials; one that mimics a joint off the chain stays locked.
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf/twisted.urdf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let drop_inertial = |text: &str, link: &str| {
+        let at = text.find(&format!("<link name=\"{link}\">")).unwrap();
+        let (i0, i1) = (
+            at + text[at..].find("<inertial>").unwrap(),
+            at + text[at..].find("</inertial>").unwrap() + "</inertial>".len(),
+        );
+        format!("{}{}", &text[..i0], &text[i1..])
+    };
+    let reel_axis = "<axis xyz=\"0 0.8 0.6\"/>";
+    assert_eq!(text.matches(reel_axis).count(), 1);
+    let mimic = |leader: &str| {
+        text.replace(
+            reel_axis,
+            &format!("{reel_axis}\n    <mimic joint=\"{leader}\"/>"),
+        )
+    };
+    let torques = |text: &str| {
+        let r = Robot::from_urdf_str(text, None, None).unwrap();
+        let q = Joints::from([0.3, -0.7, 0.4, 1.1, -0.5, 0.9]);
+        let qd = Joints::from([0.5, -0.2, 0.8, -1.0, 0.6, 0.3]);
+        let qdd = Joints::from([1.0, 2.0, -1.5, 0.5, -2.5, 3.0]);
+        *dynamics::rnea(&r, &mut Workspace::new(), &q, &qd, &qdd).unwrap()
+    };
+    let all = torques(&text);
+    let without_reel = torques(&drop_inertial(&drop_inertial(&text, "reel"), "reel_cap"));
+    let without_finger = torques(&drop_inertial(&text, "finger"));
+    // Each off-chain mass changes the torques (else the Pinocchio comparison could not tell).
+    assert!((all - without_reel).amax() > 1e-3, "{}", all - without_reel);
+    assert!(
+        (all - without_finger).amax() > 1e-4,
+        "{}",
+        all - without_finger
+    );
+    // The reel is on l3: joints 4 to 6 do not carry it.
+    for k in 3..6 {
+        assert!((all[k] - without_reel[k]).abs() < 1e-12, "joint {}", k + 1);
+    }
+    let follows_j4 = torques(&mimic("j4"));
+    assert!(
+        (follows_j4 - without_reel).amax() < 1e-12,
+        "{follows_j4} {without_reel}"
+    );
+    let follows_finger = torques(&mimic("finger"));
+    assert!((follows_finger - all).amax() < 1e-12);
+    // The origin of a joint off the chain is read now: a non-finite one is named.
+    let nan = text.replace(
+        "<origin xyz=\"0.04 -0.06 0.03\"",
+        "<origin xyz=\"0.04 nan 0.03\"",
+    );
+    assert_ne!(nan, text);
+    match Robot::from_urdf_str(&nan, None, None) {
+        Err(e) => assert!(
+            e.to_string().contains("\"reel_joint\"") && e.to_string().contains("<origin>"),
+            "{e}"
+        ),
+        Ok(_) => panic!("a NaN origin loaded"),
+    }
+}
+
+#[test]
 fn hostile_urdfs_give_errors_naming_the_element() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf/hostile");
     // (file, words the message must hold)
@@ -432,8 +500,8 @@ fn parser_faults_name_the_element_and_its_line() {
 fn base_and_tip_choices() {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf/twisted.urdf");
-    // Defaults: the root (world) and the single leaf six joints away (tool0; camera, finger and
-    // pedestal are not).
+    // Defaults: the root (world) and the single leaf six joints away (tool0; camera, reel_cap and
+    // finger are not).
     let r = Robot::from_urdf_file(&path, None, None).unwrap();
     let explicit = Robot::from_urdf_file(&path, Some("world"), Some("tool0")).unwrap();
     let q = Joints::from([0.1, 0.2, -0.3, 0.4, 0.5, -0.6]);

@@ -12,8 +12,10 @@
 //! - `<inertial>` (mass, origin xyz/rpy, tensor about the centre of mass) of each moving link, and of
 //!   every link fixed to it (on or off the chain), feeds the dynamics; a moving link without
 //!   `<inertial>` on itself or on a link fixed to it leaves the robot without inertia, and the
-//!   dynamics then names the link. Links beyond a moving joint off the chain (a gripper's fingers)
-//!   are not part of the chain: their masses are not counted.
+//!   dynamics then names the link. A moving joint off the chain (a gripper's finger, a spindle) is
+//!   held at its zero position, as Pinocchio's reduced model locks it at the neutral configuration:
+//!   the links beyond it count as fixed to the chain link it hangs on, unless it mimics a joint of
+//!   the chain (they would move with the arm; they are left out).
 //!
 //! Errors ([`Error::Urdf`]) name the element and, where it can be found in the text, its line: the
 //! parser's own faults (a missing attribute, a word that is not a number) are placed by a check of
@@ -314,6 +316,22 @@ fn check_finite3(v: &[Real; 3]) -> bool {
 }
 
 /// The inertial body of a link in its own frame, when the link has one.
+/// A joint's `<origin>` must be finite: the error names the joint and its line.
+fn check_origin(index: &TextIndex, j: &urdf_rs::Joint) -> Result<()> {
+    if check_finite3(&j.origin.xyz.0) && check_finite3(&j.origin.rpy.0) {
+        Ok(())
+    } else {
+        Err(index.joint_err(
+            &j.name,
+            " <origin>",
+            format!(
+                "must be finite, got xyz {:?} rpy {:?}",
+                j.origin.xyz.0, j.origin.rpy.0
+            ),
+        ))
+    }
+}
+
 fn link_body(index: &TextIndex, link: &urdf_rs::Link) -> Result<Option<RigidBody>> {
     if !index.with_inertial.contains(&link.name) {
         return Ok(None);
@@ -677,16 +695,7 @@ pub fn read_chain(
                 "mimics another joint; Burnish needs six independent joints in the chain",
             ));
         }
-        if !(check_finite3(&j.origin.xyz.0) && check_finite3(&j.origin.rpy.0)) {
-            return Err(index.joint_err(
-                &j.name,
-                " <origin>",
-                format!(
-                    "must be finite, got xyz {:?} rpy {:?}",
-                    j.origin.xyz.0, j.origin.rpy.0
-                ),
-            ));
-        }
+        check_origin(&index, j)?;
     }
     let moving_joints: Vec<&&urdf_rs::Joint> = path.iter().filter(|j| moving(j)).collect();
     if moving_joints.len() != DOF {
@@ -809,7 +818,13 @@ pub fn read_chain(
         .try_into()
         .map_err(|_| document_err(None, "internal: joint count"))?;
 
-    // Inertia: each moving link with every link fixed to it (off the chain too), in its frame.
+    // Inertia: each moving link with every link fixed to it (off the chain too), in its frame. A
+    // moving joint off the chain (a gripper's finger, a spindle) is held at its zero position, as
+    // Pinocchio's reduced model locks it at the neutral configuration: the links beyond it are
+    // counted too, unless it mimics a joint of the chain (then they move with the arm in a way a
+    // six-joint model cannot carry, and are left out).
+    // (The fixed joints of the path are followed: they fold into the link before them.)
+    let on_chain: HashSet<&str> = moving_joints.iter().map(|j| j.name.as_str()).collect();
     let mut bodies: [Option<RigidBody>; DOF] = [None; DOF];
     for (k, cj) in joints.iter().enumerate() {
         let Some(own) = links.get(cj.link.as_str()) else {
@@ -826,9 +841,14 @@ pub fn read_chain(
                 continue;
             }
             for j in children.get(l).map_or(&[][..], |v| v.as_slice()) {
-                if moving(j) {
+                let follows_chain = j
+                    .mimic
+                    .as_ref()
+                    .is_some_and(|m| on_chain.contains(m.joint.as_str()));
+                if on_chain.contains(j.name.as_str()) || follows_chain {
                     continue;
                 }
+                check_origin(&index, j)?;
                 let child = j.child.link.as_str();
                 let p = pose * urdf_pose(&j.origin);
                 if let Some(link) = links.get(child)
