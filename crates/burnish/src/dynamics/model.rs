@@ -267,6 +267,8 @@ pub(crate) struct JointPlacement {
     /// cos(alpha), sin(alpha) of the fixed twist before the joint rotation.
     pub ca: Real,
     pub sa: Real,
+    /// The twist's class: the multiples of 90 deg rotate by signed swaps, without multiplications.
+    pub quarter: Quarter,
     /// Origin of the joint frame in the parent joint frame [m].
     pub p: Vec3,
     /// Joint-angle offset [rad].
@@ -283,6 +285,28 @@ pub(crate) struct RigidModel {
     pub gravity: Vec3,
     /// MDH frame 0 in the base frame (for positions in the base frame).
     pub base: Pose,
+}
+
+/// A link twist `alpha` by its exact cosine and sine: 0, +90, -90 or 180 deg, or any other.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Quarter {
+    Zero,
+    Plus90,
+    Minus90,
+    Half,
+    General,
+}
+
+impl Quarter {
+    fn of(ca: Real, sa: Real) -> Quarter {
+        match (ca, sa) {
+            (1.0, 0.0) => Quarter::Zero,
+            (0.0, 1.0) => Quarter::Plus90,
+            (0.0, -1.0) => Quarter::Minus90,
+            (-1.0, 0.0) => Quarter::Half,
+            _ => Quarter::General,
+        }
+    }
 }
 
 /// Cosine and sine of a link twist, exact for the multiples of 90 deg that robot files hold, so that
@@ -335,6 +359,7 @@ impl RigidModel {
             JointPlacement {
                 ca,
                 sa,
+                quarter: Quarter::of(ca, sa),
                 p: Vec3::new(l.a, -sa * l.d, ca * l.d),
                 theta_offset: l.theta_offset,
             }

@@ -20,17 +20,43 @@
 //! Gravity enters as a base acceleration `-g` (Luh, Walker, Paul 1980), so it costs nothing extra.
 
 use crate::Robot;
-use crate::dynamics::model::{JointPlacement, RigidModel};
+use crate::dynamics::model::{JointPlacement, Quarter, RigidModel};
 use crate::dynamics::workspace::Workspace;
 use crate::error::{Error, Result};
 use crate::math::{DOF, Joints, Mat3, Mat6, Real, Vec3, sin_cos_n};
+
+/// `RotX(alpha)ᵀ` on the (y, z) part of a vector. The multiples of 90 deg (every industrial table
+/// and most URDFs) are signed swaps: the same values as the products with exact zeros and ones, up to
+/// the sign of a zero, at a fraction of the cost (the match is on a per-robot constant, so it is
+/// predicted every time in a loop over samples).
+#[inline(always)]
+fn rot_x_t(j: &JointPlacement, y: Real, z: Real) -> (Real, Real) {
+    match j.quarter {
+        Quarter::Zero => (y, z),
+        Quarter::Plus90 => (z, -y),
+        Quarter::Minus90 => (-z, y),
+        Quarter::Half => (-y, -z),
+        Quarter::General => (j.ca * y + j.sa * z, j.ca * z - j.sa * y),
+    }
+}
+
+/// `RotX(alpha)` on the (y, z) part of a vector (see [`rot_x_t`]).
+#[inline(always)]
+fn rot_x(j: &JointPlacement, y: Real, z: Real) -> (Real, Real) {
+    match j.quarter {
+        Quarter::Zero => (y, z),
+        Quarter::Plus90 => (-z, y),
+        Quarter::Minus90 => (z, -y),
+        Quarter::Half => (-y, -z),
+        Quarter::General => (j.ca * y - j.sa * z, j.sa * y + j.ca * z),
+    }
+}
 
 /// `R_iᵀ v`: a vector of the parent frame expressed in joint frame `i`.
 #[inline(always)]
 fn to_child(j: &JointPlacement, s: Real, c: Real, v: &Vec3) -> Vec3 {
     // RotX(alpha)ᵀ, then RotZ(theta)ᵀ.
-    let uy = j.ca * v.y + j.sa * v.z;
-    let uz = j.ca * v.z - j.sa * v.y;
+    let (uy, uz) = rot_x_t(j, v.y, v.z);
     Vec3::new(c * v.x + s * uy, c * uy - s * v.x, uz)
 }
 
@@ -39,7 +65,8 @@ fn to_child(j: &JointPlacement, s: Real, c: Real, v: &Vec3) -> Vec3 {
 fn to_parent(j: &JointPlacement, s: Real, c: Real, v: &Vec3) -> Vec3 {
     let ux = c * v.x - s * v.y;
     let uy = s * v.x + c * v.y;
-    Vec3::new(ux, j.ca * uy - j.sa * v.z, j.sa * uy + j.ca * v.z)
+    let (y, z) = rot_x(j, uy, v.z);
+    Vec3::new(ux, y, z)
 }
 
 /// `R_i` as a matrix.
@@ -362,4 +389,51 @@ pub fn center_of_mass(robot: &Robot, q: &Joints) -> Result<CenterOfMass> {
         },
         links,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_quarter_twists_are_the_general_rotation_with_exact_zeros_and_ones() {
+        // Every class against the products it replaces, on values of both signs.
+        let cases = [
+            (1.0, 0.0, Quarter::Zero),
+            (0.0, 1.0, Quarter::Plus90),
+            (0.0, -1.0, Quarter::Minus90),
+            (-1.0, 0.0, Quarter::Half),
+        ];
+        let v = Vec3::new(0.3, -1.7, 2.9);
+        let (s, c) = (0.6, 0.8);
+        for (ca, sa, quarter) in cases {
+            let fast = JointPlacement {
+                ca,
+                sa,
+                quarter,
+                p: Vec3::zeros(),
+                theta_offset: 0.0,
+            };
+            let general = JointPlacement {
+                quarter: Quarter::General,
+                ..fast
+            };
+            for w in [v, -v] {
+                assert_eq!(
+                    to_child(&fast, s, c, &w),
+                    to_child(&general, s, c, &w),
+                    "{quarter:?}"
+                );
+                assert_eq!(
+                    to_parent(&fast, s, c, &w),
+                    to_parent(&general, s, c, &w),
+                    "{quarter:?}"
+                );
+                // And R_i is the matrix of both.
+                let r = rotation(&fast, s, c);
+                assert!((r * w - to_parent(&fast, s, c, &w)).amax() < 1e-15);
+                assert!((r.transpose() * w - to_child(&fast, s, c, &w)).amax() < 1e-15);
+            }
+        }
+    }
 }
