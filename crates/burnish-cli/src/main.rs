@@ -285,6 +285,25 @@ fn show_robot(robot: &burnish::Robot) -> String {
         home.translation.y * 1e3,
         home.translation.z * 1e3
     );
+    // The masses the dynamics will use, so that a folded-in flange or gripper can be seen.
+    let d = robot.dynamics();
+    let masses: Vec<String> = d
+        .links
+        .iter()
+        .map(|b| b.map_or("-".to_string(), |b| format!("{:.3}", b.mass)))
+        .collect();
+    let _ = writeln!(
+        s,
+        "mass   links 1..6 = {} kg{}{}",
+        masses.join(", "),
+        d.payload
+            .map_or(String::new(), |p| format!(", payload {:.3} kg", p.mass)),
+        if robot.has_inertia() {
+            ""
+        } else {
+            " (incomplete: no torques or energies)"
+        }
+    );
     s
 }
 

@@ -905,6 +905,46 @@ fn the_plan_report_passes_its_browser_self_test() {
 }
 
 #[test]
+fn robot_show_gives_the_masses_the_dynamics_uses() {
+    // twisted.urdf's moving links with what hangs on them (the inertials written by
+    // tools/refgen/robots_pinocchio.py): l2 with its fixed mount, l3 with the camera and the reel
+    // and its cap beyond an off-chain revolute joint, l6 with the flange and the prismatic finger.
+    let dir = std::env::temp_dir();
+    let urdf =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../burnish/tests/data/urdf/twisted.urdf");
+    let urdf = urdf.display().to_string();
+    let want = [
+        4.1,
+        6.3 + 0.8,
+        3.2 + 0.35 + 0.6 + 0.2,
+        1.9,
+        1.1,
+        0.4 + 0.25 + 0.15,
+    ];
+    let o = run_in(&dir, &["robot", "show", "--robot", &urdf, "--json"]);
+    assert!(o.status.success());
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    for (j, w) in v["joints"].as_array().unwrap().iter().zip(want) {
+        let m = j["mass_kg"].as_f64().unwrap();
+        assert!((m - w).abs() < 1e-12, "{}: {m} against {w}", j["name"]);
+    }
+    assert!(v["payload_kg"].is_null());
+    let o = run_in(&dir, &["robot", "show", "--robot", &urdf]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        text.contains("mass   links 1..6 = 4.100, 7.100, 4.350, 1.900, 1.100, 0.800 kg\n"),
+        "{text}"
+    );
+    // A preset without inertial data says so.
+    let o = run_in(&dir, &["robot", "show", "--robot", "kr6-r900-2"]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.contains("= -, -, -, -, -, - kg (incomplete"), "{text}");
+    let o = run_in(&dir, &["robot", "show", "--robot", "kr6-r900-2", "--json"]);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["joints"][0]["mass_kg"].is_null() && v["has_inertia"] == false);
+}
+
+#[test]
 fn robot_presets_urdfs_and_their_ik_solvers() {
     let dir = std::env::temp_dir();
     let o = run_in(&dir, &["robot", "list"]);

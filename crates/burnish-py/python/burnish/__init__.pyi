@@ -43,7 +43,7 @@ class Robot:
     def with_ik_solver(self, solver: Optional[str] = None) -> Robot:
         """A copy with another IK solver (``"opw"``, ``"ur"``, ``"numeric"``; None: the first that applies)."""
     def describe(self) -> Dict[str, Any]:
-        """What ``burnish robot show --json`` prints (name, source, solver, OPW parameters [m], joints in SI, IK check)."""
+        """What ``burnish robot show --json`` prints (name, source, solver, OPW parameters [m], joints in SI with their link masses [kg], payload, IK check)."""
     @property
     def name(self) -> str:
         """The robot's name."""

@@ -27,6 +27,10 @@ pub struct JointDescription {
     pub max_jerk_rad_s3: Option<Real>,
     /// Torque limit [N m], if any.
     pub max_effort_nm: Option<Real>,
+    /// Mass the joint moves as its link [kg]: the link's own, with every link fixed to it folded in
+    /// (for a URDF, also those beyond a moving joint off the chain, held at zero); `null` without
+    /// inertial data.
+    pub mass_kg: Option<Real>,
 }
 
 /// Why the solver was chosen: for each analytic class, `null` when it applies, else the reason.
@@ -72,6 +76,8 @@ pub struct RobotDescription {
     pub joints: Vec<JointDescription>,
     /// Whether torques and energies can be computed.
     pub has_inertia: bool,
+    /// Payload on the flange [kg], `null` for none.
+    pub payload_kg: Option<Real>,
     /// The TCP position at q = 0 in the base frame [m].
     pub home_tcp_m: [Real; 3],
     /// The IK round trip.
@@ -89,7 +95,8 @@ impl Robot {
             .joints
             .iter()
             .zip(self.limits())
-            .map(|(j, l)| JointDescription {
+            .zip(&self.dynamics().links)
+            .map(|((j, l), body)| JointDescription {
                 name: j.name.clone(),
                 link: j.link.clone(),
                 min_rad: l.min,
@@ -98,6 +105,7 @@ impl Robot {
                 max_accel_rad_s2: l.max_accel,
                 max_jerk_rad_s3: l.max_jerk,
                 max_effort_nm: l.max_effort,
+                mass_kg: body.map(|b| b.mass),
             })
             .collect();
         RobotDescription {
@@ -116,6 +124,7 @@ impl Robot {
             },
             joints,
             has_inertia: self.has_inertia(),
+            payload_kg: self.dynamics().payload.map(|b| b.mass),
             home_tcp_m: self.forward(&Joints::zeros()).translation.vector.into(),
             ik_check: self.ik_check(200),
         }
