@@ -184,6 +184,25 @@ fn masses_beyond_moving_joints_off_the_chain_count_with_those_joints_at_zero() {
     );
     let follows_finger = torques(&mimic("finger"));
     assert!((follows_finger - all).amax() < 1e-12);
+    // Through another mimic joint: the finger follows j4, the reel the finger; both are left out.
+    let finger_axis = "<axis xyz=\"1 0 0\"/>";
+    assert_eq!(text.matches(finger_axis).count(), 1);
+    let chained = mimic("finger").replace(
+        finger_axis,
+        &format!("{finger_axis}\n    <mimic joint=\"j4\"/>"),
+    );
+    let without_both = torques(&drop_inertial(
+        &drop_inertial(&drop_inertial(&text, "reel"), "reel_cap"),
+        "finger",
+    ));
+    assert!((torques(&chained) - without_both).amax() < 1e-12);
+    // A <mimic> on a fixed joint means nothing: the camera still counts.
+    let camera = text.replace(
+        "<child link=\"camera\"/>",
+        "<child link=\"camera\"/>\n    <mimic joint=\"j3\"/>",
+    );
+    assert_ne!(camera, text);
+    assert!((torques(&camera) - all).amax() < 1e-12);
     // The origin of a joint off the chain is read now: a non-finite one is named.
     let nan = text.replace(
         "<origin xyz=\"0.04 -0.06 0.03\"",
@@ -640,7 +659,7 @@ mod properties {
 
         /// Mutations of a valid URDF never panic the reader (and valid ones load).
         #[test]
-        fn mutated_urdfs_never_panic(cut in 0usize..6000, insert in "[<>/\"= a-z0-9.-]{0,12}") {
+        fn mutated_urdfs_never_panic(cut in 0usize..7000, insert in "[<>/\"= a-z0-9.-]{0,12}") {
             let text = include_str!("data/urdf/twisted.urdf");
             let mut at = cut.min(text.len());
             while !text.is_char_boundary(at) { at -= 1; }

@@ -10,12 +10,13 @@
 //! - Limits and speeds (and efforts, accelerations and jerks where given) come from `<limit>` in SI. A
 //!   `continuous` joint gets the range `[-4 pi, 4 pi]` ([`CONTINUOUS_RANGE_RAD`]).
 //! - `<inertial>` (mass, origin xyz/rpy, tensor about the centre of mass) of each moving link, and of
-//!   every link fixed to it (on or off the chain), feeds the dynamics; a moving link without
-//!   `<inertial>` on itself or on a link fixed to it leaves the robot without inertia, and the
-//!   dynamics then names the link. A moving joint off the chain (a gripper's finger, a spindle) is
-//!   held at its zero position, as Pinocchio's reduced model locks it at the neutral configuration:
-//!   the links beyond it count as fixed to the chain link it hangs on, unless it mimics a joint of
-//!   the chain (they would move with the arm; they are left out).
+//!   every link that hangs on it off the chain, feeds the dynamics. A moving joint off the chain (a
+//!   gripper's finger, a spindle) is held at its zero position, as Pinocchio's reduced model locks it
+//!   at the neutral configuration: the links beyond it count as fixed to the chain link it hangs on,
+//!   unless it mimics a joint of the chain, directly or through other mimic joints (they would move
+//!   with the arm, which a six-joint model cannot carry: they are left out, where Pinocchio without
+//!   mimic support would lock them). A moving link with no `<inertial>` on itself or on any link
+//!   hanging on it leaves the robot without inertia, and the dynamics then names the link.
 //!
 //! Errors ([`Error::Urdf`]) name the element and, where it can be found in the text, its line: the
 //! parser's own faults (a missing attribute, a word that is not a number) are placed by a check of
@@ -315,7 +316,6 @@ fn check_finite3(v: &[Real; 3]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-/// The inertial body of a link in its own frame, when the link has one.
 /// A joint's `<origin>` must be finite: the error names the joint and its line.
 fn check_origin(index: &TextIndex, j: &urdf_rs::Joint) -> Result<()> {
     if check_finite3(&j.origin.xyz.0) && check_finite3(&j.origin.rpy.0) {
@@ -332,6 +332,7 @@ fn check_origin(index: &TextIndex, j: &urdf_rs::Joint) -> Result<()> {
     }
 }
 
+/// The inertial body of a link in its own frame, when the link has one.
 fn link_body(index: &TextIndex, link: &urdf_rs::Link) -> Result<Option<RigidBody>> {
     if !index.with_inertial.contains(&link.name) {
         return Ok(None);
@@ -415,8 +416,9 @@ pub struct UrdfChain {
     pub chain: SerialChain,
     /// Range, speed and effort limits per joint.
     pub limits: [JointLimit; DOF],
-    /// Inertial data per moving link (with every link fixed to it), in the frame of that link; `None`
-    /// for a link without `<inertial>`.
+    /// Inertial data per moving link (with every link that hangs on it off the chain: fixed, or
+    /// beyond a moving joint held at zero), in the frame of that link; `None` for a link without
+    /// `<inertial>` on it or on any of those.
     pub bodies: [Option<RigidBody>; DOF],
 }
 
@@ -825,6 +827,26 @@ pub fn read_chain(
     // six-joint model cannot carry, and are left out).
     // (The fixed joints of the path are followed: they fold into the link before them.)
     let on_chain: HashSet<&str> = moving_joints.iter().map(|j| j.name.as_str()).collect();
+    let by_name: HashMap<&str, &urdf_rs::Joint> =
+        doc.joints.iter().map(|j| (j.name.as_str(), j)).collect();
+    // A moving joint that mimics a chain joint, directly or through other mimic joints (a `<mimic>`
+    // on a fixed joint means nothing; a cycle of mimics, or an unknown leader, follows no chain joint).
+    let follows_chain = |j: &urdf_rs::Joint| {
+        let mut at = j;
+        for _ in 0..doc.joints.len() {
+            let Some(m) = at.mimic.as_ref().filter(|_| moving(at)) else {
+                return false;
+            };
+            if on_chain.contains(m.joint.as_str()) {
+                return true;
+            }
+            match by_name.get(m.joint.as_str()) {
+                Some(leader) => at = leader,
+                None => return false,
+            }
+        }
+        false
+    };
     let mut bodies: [Option<RigidBody>; DOF] = [None; DOF];
     for (k, cj) in joints.iter().enumerate() {
         let Some(own) = links.get(cj.link.as_str()) else {
@@ -833,7 +855,8 @@ pub fn read_chain(
         // The link's own inertia, if it has one: a link without `<inertial>` whose mass sits in a
         // link fixed to it (a flange or a tool mount carrying the inertia) still has that mass.
         let mut body = link_body(&index, own)?;
-        // Links hanging on this one through fixed joints, with their poses in this link's frame.
+        // Links hanging on this one off the chain (through fixed joints, or moving ones held at
+        // zero), with their poses in this link's frame.
         let mut stack: Vec<(&str, Pose)> = vec![(cj.link.as_str(), Pose::identity())];
         let mut seen = HashSet::new();
         while let Some((l, pose)) = stack.pop() {
@@ -841,11 +864,7 @@ pub fn read_chain(
                 continue;
             }
             for j in children.get(l).map_or(&[][..], |v| v.as_slice()) {
-                let follows_chain = j
-                    .mimic
-                    .as_ref()
-                    .is_some_and(|m| on_chain.contains(m.joint.as_str()));
-                if on_chain.contains(j.name.as_str()) || follows_chain {
+                if on_chain.contains(j.name.as_str()) || follows_chain(j) {
                     continue;
                 }
                 check_origin(&index, j)?;
