@@ -1356,50 +1356,35 @@ impl Config {
             }
         }
         let x = &self.export;
-        // Like URScript's below: the options unless the export is switched off, the per-method
-        // names and the target count only where modules are written (a UR arm writes none).
+        // Each program's options unless it is switched off; its per-method names and its target
+        // count only where programs are written (a UR arm writes no RAPID, other arms no URScript).
         if x.rapid != Some(false) {
-            check_rapid_identifier("export.rapid_module", &x.rapid_module)?;
-            check_rapid_identifier("export.rapid_procedure", &x.rapid_procedure)?;
-            if !(x.rapid_period_ms.is_finite() && x.rapid_period_ms >= 1.0) {
-                return Err(Error::config(
-                    "export.rapid_period_ms",
-                    format!("must be at least 1 ms, got {}", num(x.rapid_period_ms)),
-                ));
-            }
+            check_rapid_options(x)?;
         }
         if x.writes_rapid(&robot) {
-            for m in &methods {
-                check_rapid_identifier(
+            check_programs(
+                (
                     "export.rapid_module",
-                    &format!("{}_{}", x.rapid_module, m.name()),
-                )?;
-            }
-            bounds::check_count(
-                "export.rapid_period_ms",
-                duration,
-                x.rapid_period_ms * 1e-3,
-                bounds::MAX_RAPID_TARGETS,
+                    &x.rapid_module,
+                    check_rapid_identifier,
+                ),
+                &methods,
+                ("export.rapid_period_ms", x.rapid_period_ms, duration),
                 "RAPID targets per module",
             )?;
         }
         if x.urscript != Some(false) {
             check_urscript_options(x)?;
         }
-        // The count and the names only where programs are written: a long job on an arm that is
-        // not UR-class writes none.
         if x.writes_urscript(&robot) {
-            for m in &methods {
-                check_urscript_identifier(
+            check_programs(
+                (
                     "export.urscript_program",
-                    &format!("{}_{}", x.urscript_program, m.name()),
-                )?;
-            }
-            bounds::check_count(
-                "export.urscript_period_ms",
-                duration,
-                x.urscript_period_ms * 1e-3,
-                bounds::MAX_RAPID_TARGETS,
+                    &x.urscript_program,
+                    check_urscript_identifier,
+                ),
+                &methods,
+                ("export.urscript_period_ms", x.urscript_period_ms, duration),
                 "servoj targets per program",
             )?;
         }
@@ -2096,6 +2081,47 @@ pub fn check_rapid_identifier(key: &str, name: &str) -> Result<()> {
                 quote(name),
                 name.len()
             ),
+        ));
+    }
+    Ok(())
+}
+
+/// A name check of the controller programs' identifiers: `(key, name)`.
+type IdentifierCheck = fn(&str, &str) -> Result<()>;
+
+/// The programs one export writes per method: each name, `prefix_<method>`, passes `check`, and a
+/// program of `duration` [s] resampled every `period_ms` has at most [`bounds::MAX_RAPID_TARGETS`]
+/// targets (`what` names them in the error).
+fn check_programs(
+    (name_key, prefix, check): (&str, &str, IdentifierCheck),
+    methods: &[MethodKind],
+    (period_key, period_ms, duration): (&str, Real, Real),
+    what: &str,
+) -> Result<()> {
+    for m in methods {
+        check(name_key, &format!("{prefix}_{}", m.name()))?;
+    }
+    bounds::check_count(
+        period_key,
+        duration,
+        period_ms * 1e-3,
+        bounds::MAX_RAPID_TARGETS,
+        what,
+    )
+}
+
+/// Checks the RAPID keys of `[export]`: the module and procedure names and a period of at least
+/// 1 ms.
+///
+/// # Errors
+/// [`Error::Config`] naming the key and the value.
+fn check_rapid_options(x: &ExportSection) -> Result<()> {
+    check_rapid_identifier("export.rapid_module", &x.rapid_module)?;
+    check_rapid_identifier("export.rapid_procedure", &x.rapid_procedure)?;
+    if !(x.rapid_period_ms.is_finite() && x.rapid_period_ms >= 1.0) {
+        return Err(Error::config(
+            "export.rapid_period_ms",
+            format!("must be at least 1 ms, got {}", num(x.rapid_period_ms)),
         ));
     }
     Ok(())
